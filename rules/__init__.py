@@ -1,0 +1,1 @@
+"""The checks: one module per rule, one registry, one engine. Imports only from ``schemas``."""

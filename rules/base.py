@@ -1,0 +1,82 @@
+"""Rule metadata, the @rule decorator and Finding.
+
+A rule is one module. Its module docstring is its user documentation (first line = summary,
+then the sections What it does / Why it matters / Example / Use instead / Options). The module
+defines one ``check(ctx, options)`` generator decorated with ``@rule(...)``. Rules report facts
+(``Finding``); the engine stamps code and severity and applies selection and caps.
+"""
+from __future__ import annotations
+
+import sys
+from dataclasses import dataclass, field
+from typing import Callable, Iterable, Mapping
+
+from pydantic import BaseModel, ConfigDict
+
+TARGETS = ("md5mesh", "md5anim", "md5camera", "pair", "def")
+
+
+class NoOptions(BaseModel):
+    model_config = ConfigDict(frozen=True, extra="forbid")
+
+
+@dataclass(frozen=True)
+class Finding:
+    """A located fact reported by a rule.
+
+    ``start``/``end`` are byte offsets. When ``token`` is given, ``start`` is the offset of a
+    record's first token and the finding points at the record's ``token``-th token (a
+    negative number counts as one token), which the engine resolves lazily.
+    ``severity`` may be set only by rules whose documented default differs per file kind.
+    """
+
+    message: str
+    start: int
+    end: int | None = None
+    path: str = ""
+    token: int | None = None
+    severity: str | None = None
+    file: str | None = None   # pair rules: which file of the pair the finding belongs to ("anim"/"mesh")
+
+
+@dataclass(frozen=True)
+class Rule:
+    code: str
+    name: str
+    severity: str                 # default severity
+    targets: tuple[str, ...]
+    summary: str
+    doc: str
+    options: type[BaseModel]
+    check: Callable[..., Iterable[Finding]]
+    module: str
+    kind_severity: Mapping[str, str] = field(default_factory=dict)
+
+    def default_severity(self, kind: str) -> str:
+        return self.kind_severity.get(kind, self.severity)
+
+
+def _split_doc(doc: str | None) -> tuple[str, str]:
+    text = (doc or "").strip()
+    if not text:
+        return "", ""
+    first, _, rest = text.partition("\n")
+    return first.strip(), rest.strip()
+
+
+def rule(*, code: str, name: str, severity: str, targets: Iterable[str],
+         options: type[BaseModel] = NoOptions, kind_severity: Mapping[str, str] | None = None):
+    """Attach rule metadata to a module's ``check`` function (the module docstring is the doc)."""
+
+    def wrap(fn):
+        mod = sys.modules[fn.__module__]
+        summary, doc = _split_doc(mod.__doc__)
+        fn.rule = Rule(code=code, name=name, severity=severity, targets=tuple(targets),
+                       summary=summary, doc=doc, options=options, check=fn,
+                       module=fn.__module__, kind_severity=dict(kind_severity or {}))
+        for t in fn.rule.targets:
+            if t not in TARGETS:
+                raise ValueError(f"{code}: unknown target {t!r}")
+        return fn
+
+    return wrap

@@ -1,0 +1,58 @@
+"""LintContext: the document(s) a rule looks at, plus shared analyses computed once.
+
+Rules must treat everything here as read-only. Add an analysis here (as a cached property)
+when two or more rules need it.
+"""
+from __future__ import annotations
+
+from functools import cached_property
+
+import numpy as np
+
+from schemas.document import AnimDocument, CameraDocument, Document, MeshDocument
+
+
+class LintContext:
+    def __init__(self, doc: Document, *, mesh: MeshDocument | None = None,
+                 anim: AnimDocument | None = None, mesh_path: str | None = None):
+        self.doc = doc
+        self.kind = doc.kind
+        # pair rules: the anim (== doc) and the mesh it is bound to
+        self.mesh = mesh if mesh is not None else (doc if isinstance(doc, MeshDocument) else None)
+        self.anim = anim if anim is not None else (doc if isinstance(doc, AnimDocument) else None)
+        self.mesh_path = mesh_path
+
+    @property
+    def camera(self) -> CameraDocument | None:
+        return self.doc if isinstance(self.doc, CameraDocument) else None
+
+    # ---- skeleton (joints of a mesh or hierarchy of an anim) ------------------------------
+    @cached_property
+    def skeleton(self):
+        """(names, parents int64, block) of the md5mesh joints or the md5anim hierarchy."""
+        d = self.doc
+        block = d.joints if isinstance(d, MeshDocument) else getattr(d, "hierarchy", None)
+        if block is None:
+            return [], np.zeros(0, np.int64), None
+        return block.names, block.ints("parent"), block
+
+    @cached_property
+    def declared_joints(self) -> int | None:
+        nj = getattr(self.doc, "num_joints", None)
+        return nj.int_value if nj is not None else None
+
+    @cached_property
+    def num_joints(self) -> int:
+        """Joint count the engine would use: the declared count when readable, else the rows."""
+        n = self.declared_joints
+        return n if n is not None and n >= 0 else len(self.skeleton[0])
+
+    # ---- anim components ------------------------------------------------------------------
+    @cached_property
+    def popcounts(self) -> np.ndarray:
+        h = getattr(self.doc, "hierarchy", None)
+        if h is None:
+            return np.zeros(0, np.int64)
+        flags = h.ints("flags") & 63
+        return np.array([bin(int(f)).count("1") for f in flags], dtype=np.int64) if len(flags) < 64 else \
+            np.unpackbits(flags.astype(np.uint8)[:, None], axis=1).sum(axis=1).astype(np.int64)

@@ -1,0 +1,67 @@
+"""The catalogue: every rule the tool can report, from reader and checks alike.
+
+One explicit, ordered list of rule modules. The CLI, the REST service and the docs all read it.
+"""
+from __future__ import annotations
+
+import importlib
+import re
+from functools import lru_cache
+
+from rules.base import Rule
+
+# Every rule module, in code order. Adding a rule = adding its module here (a test checks that
+# every module under rules/ is listed).
+RULE_MODULES: tuple[str, ...] = (
+)
+
+CODE_RE = re.compile(r"^MD\d{3}$")
+NAME_RE = re.compile(r"^[a-z0-9]+(-[a-z0-9]+)*$")
+
+
+@lru_cache(maxsize=1)
+def all_rules() -> tuple[Rule, ...]:
+    rules: list[Rule] = []
+    codes: dict[str, str] = {}
+    names: dict[str, str] = {}
+    for mod_name in RULE_MODULES:
+        mod = importlib.import_module(mod_name)
+        r: Rule = mod.check.rule
+        if r.code in codes or r.name in names:
+            raise RuntimeError(f"duplicate rule {r.code} {r.name}")
+        codes[r.code] = r.name
+        names[r.name] = r.code
+        rules.append(r)
+    return tuple(sorted(rules, key=lambda r: r.code))
+
+
+@lru_cache(maxsize=1)
+def _index() -> dict[str, Rule]:
+    idx: dict[str, Rule] = {}
+    for r in all_rules():
+        idx[r.code] = r
+        idx[r.name] = r
+    return idx
+
+
+def get(code_or_name: str) -> Rule | None:
+    return _index().get(code_or_name) or _index().get(code_or_name.upper())
+
+
+def by_name(name: str) -> Rule:
+    return _index()[name]
+
+
+def matches(selector: str, r: Rule) -> bool:
+    s = selector.strip()
+    if s.upper() == "ALL":
+        return True
+    if s == r.name:
+        return True
+    su = s.upper()
+    return r.code.startswith(su) and bool(re.fullmatch(r"MD\d{0,3}", su))
+
+
+def is_valid_selector(selector: str) -> bool:
+    s = selector.strip()
+    return s.upper() == "ALL" or get(s) is not None or any(matches(s, r) for r in all_rules())

@@ -1,0 +1,95 @@
+"""Document models of the three formats, plus what the reader noticed while reading."""
+from __future__ import annotations
+
+from typing import Literal
+
+from pydantic import BaseModel, ConfigDict, Field
+
+from schemas.blocks import (
+    BaseframeBlock,
+    BoundsBlock,
+    CameraBlock,
+    FrameBlock,
+    HierarchyBlock,
+    JointBlock,
+    Scalar,
+    TriBlock,
+    VertBlock,
+    WeightBlock,
+)
+from schemas.source import SourceMap
+
+
+class ReaderIssue(BaseModel):
+    """A lexical or grammatical defect found by the reader, named by its catalogue rule."""
+
+    model_config = ConfigDict(frozen=True)
+
+    rule: str          # a rule name from the catalogue, e.g. "unexpected-token"
+    message: str
+    start: int         # byte offsets [start, end)
+    end: int
+    path: str = ""
+
+
+class Document(BaseModel):
+    model_config = ConfigDict(arbitrary_types_allowed=True)
+
+    kind: Literal["md5mesh", "md5anim", "md5camera", "unknown"]
+    source: SourceMap
+    issues: list[ReaderIssue] = Field(default_factory=list)
+    version: Scalar | None = None
+    commandline: Scalar | None = None
+    variant: str | None = None      # set when the file is a known non-v10 layout (e.g. "v6", "v11")
+    complete: bool = False          # the grammar was read to its end
+    tail_offset: int | None = None  # first byte of content the engine ignores after the last block
+
+
+class Mesh(BaseModel):
+    model_config = ConfigDict(arbitrary_types_allowed=True)
+
+    index: int
+    offset: int                     # byte offset of the `mesh` keyword
+    end: int = 0
+    name: Scalar | None = None
+    shader: Scalar | None = None
+    num_verts: Scalar | None = None
+    num_tris: Scalar | None = None
+    num_weights: Scalar | None = None
+    verts: VertBlock
+    tris: TriBlock
+    weights: WeightBlock
+
+
+class MeshDocument(Document):
+    kind: Literal["md5mesh"] = "md5mesh"
+    num_joints: Scalar | None = None
+    num_meshes: Scalar | None = None
+    joints: JointBlock | None = None
+    meshes: list[Mesh] = Field(default_factory=list)
+
+
+class AnimDocument(Document):
+    kind: Literal["md5anim"] = "md5anim"
+    num_frames: Scalar | None = None
+    num_joints: Scalar | None = None
+    frame_rate: Scalar | None = None
+    num_animated_components: Scalar | None = None
+    hierarchy: HierarchyBlock | None = None
+    bounds: BoundsBlock | None = None
+    baseframe: BaseframeBlock | None = None
+    frames: FrameBlock | None = None
+
+
+class CameraDocument(Document):
+    kind: Literal["md5camera"] = "md5camera"
+    num_frames: Scalar | None = None
+    frame_rate: Scalar | None = None
+    num_cuts: Scalar | None = None
+    cuts: list[Scalar] = Field(default_factory=list)
+    cuts_offset: int | None = None
+    camera: CameraBlock | None = None
+
+
+class UnknownDocument(Document):
+    kind: Literal["unknown"] = "unknown"

@@ -1,0 +1,233 @@
+"""A lexer that reads MD5 text the way id Tech 4's idLexer does (engine-behaviour.md section 1).
+
+* whitespace is every byte <= 0x20; a NUL ends the script for the engine (recorded here);
+  bytes >= 0x80 outside strings are skipped as whitespace (signed-char builds) and recorded;
+* ``//`` line comments and ``/* */`` block comments (a nested ``/*`` draws the engine's warning);
+* ``"strings"`` without escapes; a newline or EOF before the closing quote is a load error;
+* numbers: decimal, ``0x`` hex, ``0b`` binary, leading-zero octal; a ``-`` is never part of a
+  number (it is a separate punctuation token); only a lowercase ``e`` starts an exponent;
+  ``1.#QNAN``-style values, a second dot, an uppercase exponent and a decimal comma are load errors;
+* names (with path characters ``/ \\ : .``) and the default punctuation table; any other byte
+  (``@``, backtick, DEL) is the engine's fatal ``unknown punctuation``.
+
+Issues are reported with the catalogue rule name that describes them.
+"""
+from __future__ import annotations
+
+import math
+import re
+
+NUM, STR, LIT, NAME, PUNCT, EOF = "number", "string", "literal", "name", "punct", "eof"
+
+_PUNCT = (rb">>=|<<=|\.\.\.|\#\#|\#@|&&|\|\||>=|<=|==|!=|\*=|/=|%=|\+=|-=|\+\+|--|&=|\|=|\^=|>>|<<|->|::"
+          rb"|[;,(){}\[\]+\-*%=&|^~!?<>#$]")
+_MASTER = re.compile(
+    rb"(?P<ws>[\x01-\x20]+)"
+    rb"|(?P<lc>//[^\n]*)"
+    rb"|(?P<bc>/\*)"
+    rb"|(?P<num>(?:0[xX][0-9A-Fa-f]*|0[bB][01]*|(?:[0-9]+(?:\.[0-9]*)?|\.[0-9]+)(?:e[-+]?[0-9]+)?)"
+    rb"(?P<bad>\.[0-9.]*|E[-+]?[0-9]*|,[0-9]+|\#[A-Za-z]*[0-9]*)?[fFlLuU]*)"
+    rb'|(?P<str>")'
+    rb"|(?P<lit>')"
+    rb"|(?P<name>[A-Za-z_/\\:.][A-Za-z0-9_/\\:.]*)"
+    rb"|(?P<punct>" + _PUNCT + rb")"
+    rb"|(?P<nul>\x00+)"
+    rb"|(?P<high>[\x80-\xff]+)"
+    rb"|(?P<other>.)",
+    re.S,
+)
+
+NONFINITE_NAMES = {"nan", "inf", "infinity", "ind", "qnan", "snan"}
+
+
+class Tok:
+    __slots__ = ("kind", "start", "end", "text", "value", "is_float", "bad")
+
+    def __init__(self, kind, start, end, text, value=None, is_float=False, bad=None):
+        self.kind = kind
+        self.start = start
+        self.end = end
+        self.text = text
+        self.value = value
+        self.is_float = is_float
+        self.bad = bad
+
+    def __repr__(self):  # pragma: no cover - debugging aid
+        return f"Tok({self.kind},{self.text!r}@{self.start})"
+
+
+def _number(text: str):
+    """(value, is_float, bad-reason) for a number token as the engine reads it."""
+    core = text.rstrip("fFlLuU")
+    low = core.lower()
+    if low.startswith("0x"):
+        return (int(core[2:], 16) if len(core) > 2 else 0), False, None
+    if low.startswith("0b"):
+        return (int(core[2:], 2) if len(core) > 2 else 0), False, None
+    if len(core) > 1 and core[0] == "0" and core.isdigit():
+        if set(core) <= set("01234567"):
+            return int(core, 8), False, f"'{text}' is read as the octal number {int(core, 8)}"
+        return int(core[0]), False, f"'{text}' is not a valid octal number; the engine splits it"
+    is_float = ("." in core) or ("e" in core)
+    return (float(core) if is_float else int(core)), is_float, None
+
+
+class Lexer:
+    """Token stream over ``data[pos:end]`` with engine-faithful classes and recorded issues."""
+
+    def __init__(self, data: bytes, pos: int = 0, end: int | None = None, concat_strings: bool = False,
+                 record: bool = True):
+        self.data = data
+        self.pos = pos
+        self.end = len(data) if end is None else end
+        self.concat = concat_strings
+        self.record = record
+        self.issues: list[tuple[str, str, int, int]] = []
+        self.nuls: list[int] = []
+        self._peeked: Tok | None = None
+
+    def issue(self, rule: str, msg: str, start: int, end: int):
+        if self.record:
+            self.issues.append((rule, msg, start, end))
+
+    def peek(self) -> Tok:
+        if self._peeked is None:
+            self._peeked = self._read()
+        return self._peeked
+
+    def next(self) -> Tok:
+        t = self.peek()
+        self._peeked = None
+        return t
+
+    def _read(self) -> Tok:
+        data, end, match = self.data, self.end, _MASTER.match
+        while True:
+            pos = self.pos
+            if pos >= end:
+                return Tok(EOF, end, end, "")
+            m = match(data, pos, end)
+            g = m.lastgroup
+            self.pos = m.end()
+            if g == "ws" or g == "lc":
+                continue
+            if g == "bc":
+                close = data.find(b"*/", pos + 2, end)
+                if close < 0:
+                    self.issue("unterminated-comment", "'/*' comment is never closed; the engine skips the rest of the file",
+                               pos, pos + 2)
+                    self.pos = end
+                    continue
+                nested = data.find(b"/*", pos + 2, close)
+                if nested >= 0:
+                    self.issue("nested-comment", "'/*' inside a block comment (comments do not nest; the first '*/' ends it)",
+                               nested, nested + 2)
+                self.pos = close + 2
+                continue
+            if g == "nul":
+                self.nuls.append(pos)
+                continue
+            if g == "high":
+                self.issue("non-ascii-character",
+                           f"{m.end() - pos} non-ASCII byte(s) outside a string (skipped as whitespace on "
+                           "signed-char builds, rejected by other loaders)", pos, m.end())
+                continue
+            text = m.group().decode("latin-1")
+            if g == "num":
+                if m.group("bad"):
+                    value, is_float, bad = float("nan"), True, self._bad_reason(m.group("bad"), text)
+                else:
+                    try:
+                        value, is_float, bad = _number(text)
+                        if is_float and not math.isfinite(value):
+                            bad = "out of the range of a float"
+                    except (ValueError, OverflowError):
+                        value, is_float, bad = float("nan"), True, "too many digits"
+                    if bad and not bad.startswith("'"):
+                        value = float("nan")
+                if bad and not bad.startswith("'"):
+                    self.issue("invalid-number", f"invalid number '{text}': {bad}", pos, m.end())
+                elif bad:
+                    self.issue("leading-zero-number", bad, pos, m.end())
+                return Tok(NUM, pos, m.end(), text, value, is_float, bad)
+            if g == "str" or g == "lit":
+                return self._string(pos, '"' if g == "str" else "'")
+            if g == "name":
+                return Tok(NAME, pos, m.end(), text)
+            if g == "punct":
+                return Tok(PUNCT, pos, m.end(), text)
+            # other: a byte the engine's lexer rejects
+            self.issue("invalid-character", f"byte 0x{data[pos]:02x} ({text!r}) is not valid outside a string "
+                       "(the engine fails with 'unknown punctuation')", pos, pos + 1)
+            continue
+
+    @staticmethod
+    def _bad_reason(bad: bytes, text: str) -> str:
+        c = bad[:1]
+        if c == b".":
+            return "more than one dot in number"
+        if c == b"E":
+            return "uppercase exponent 'E' (the engine only reads a lowercase 'e')"
+        if c == b",":
+            return "decimal comma (the engine needs a '.')"
+        return "not a finite number (the engine fails with 'parsed …')"
+
+    def _string(self, pos: int, q: str) -> Tok:
+        data, end = self.data, self.end
+        qb = q.encode()
+        close = data.find(qb, pos + 1, end)
+        nl = data.find(b"\n", pos + 1, close if close >= 0 else end)
+        if close < 0 or nl >= 0:
+            stop = nl if nl >= 0 else end
+            why = "newline inside string" if nl >= 0 else "missing trailing quote"
+            self.issue("unterminated-string", f"string is never closed ({why})", pos, stop)
+            self.pos = stop
+            text = data[pos + 1:stop].rstrip(b"\r").decode("utf-8", "replace")
+            return Tok(STR if q == '"' else LIT, pos, stop, text, text)
+        self.pos = close + 1
+        text = data[pos + 1:close].decode("utf-8", "replace")
+        tok = Tok(STR if q == '"' else LIT, pos, close + 1, text, text)
+        if q == '"' and self.concat:
+            nxt = self.peek_raw_string()
+            while nxt is not None:
+                tok = Tok(STR, pos, nxt.end, tok.text + nxt.text, tok.text + nxt.text)
+                self.issue("string-concatenation", "adjacent quoted strings are joined into one by the mesh lexer",
+                           nxt.start, nxt.end)
+                nxt = self.peek_raw_string()
+        return tok
+
+    def peek_raw_string(self) -> Tok | None:
+        save = self.pos
+        saved_issues = len(self.issues)
+        saved_concat = self.concat
+        self.concat = False
+        t = self._read()
+        self.concat = saved_concat
+        if t.kind == STR:
+            return t
+        self.pos = save
+        del self.issues[saved_issues:]
+        return None
+
+
+def is_nonfinite_name(tok: Tok) -> bool:
+    return tok.kind == NAME and tok.text.lower().lstrip("-") in NONFINITE_NAMES
+
+
+def locate_token(data: bytes, offset: int, k: int) -> tuple[int, int]:
+    """Byte span of the k-th token (0-based) of the record starting at ``offset``.
+
+    A '-' followed by a number counts as one token, with the span covering both.
+    """
+    lx = Lexer(data, offset, record=False)
+    i = 0
+    while True:
+        t = lx.next()
+        if t.kind == EOF:
+            return offset, offset + 1
+        start = t.start
+        if t.kind == PUNCT and t.text == "-" and lx.peek().kind == NUM:
+            t = lx.next()
+        if i == k:
+            return start, t.end
+        i += 1

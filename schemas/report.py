@@ -1,0 +1,62 @@
+"""Report models: the one schema behind the CLI's JSON output and the REST response."""
+from __future__ import annotations
+
+from typing import Literal
+
+from pydantic import BaseModel, ConfigDict, Field
+
+Severity = Literal["error", "warning", "info"]
+Kind = Literal["md5mesh", "md5anim", "md5camera", "unknown"]
+SEVERITY_RANK: dict[str, int] = {"info": 1, "warning": 2, "error": 3}
+
+
+class Diagnostic(BaseModel):
+    """One finding, located in the source and in the file's structure."""
+
+    model_config = ConfigDict(frozen=True)
+
+    code: str = Field(description="Stable rule code, e.g. MD403")
+    rule: str = Field(description="Kebab-case rule name, e.g. weight-joint-out-of-range")
+    severity: Severity
+    message: str
+    line: int = Field(ge=1, description="1-based line of the first character")
+    column: int = Field(ge=1, description="1-based column of the first character")
+    end_line: int = Field(ge=1)
+    end_column: int = Field(ge=1, description="1-based column just after the last character")
+    path: str = Field(description="Structural path such as meshes[1].weights[57].joint")
+
+
+class FileReport(BaseModel):
+    path: str
+    kind: Kind
+    diagnostics: list[Diagnostic] = Field(default_factory=list)
+    paired_mesh: str | None = Field(
+        default=None, description="For an md5anim: the md5mesh it was checked against, if any")
+    pairing: str | None = Field(default=None, description="How the mesh was chosen (explicit, def, heuristic)")
+
+
+class Summary(BaseModel):
+    files: int = 0
+    errors: int = 0
+    warnings: int = 0
+    infos: int = 0
+
+
+class Tool(BaseModel):
+    name: str = "md5lint"
+    version: str
+
+
+class Report(BaseModel):
+    tool: Tool
+    files: list[FileReport] = Field(default_factory=list)
+    summary: Summary = Field(default_factory=Summary)
+
+    @staticmethod
+    def summarise(files: list[FileReport]) -> Summary:
+        counts = {"error": 0, "warning": 0, "info": 0}
+        for f in files:
+            for d in f.diagnostics:
+                counts[d.severity] += 1
+        return Summary(files=len(files), errors=counts["error"], warnings=counts["warning"],
+                       infos=counts["info"])

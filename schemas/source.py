@@ -1,0 +1,67 @@
+"""Source text bookkeeping: byte offsets to 1-based line/column spans, computed lazily.
+
+Row blocks keep only the byte offset of each record; a diagnostic turns an offset into a
+line and column here, so no Python object per row is ever made.
+"""
+from __future__ import annotations
+
+from functools import cached_property
+
+import numpy as np
+from pydantic import BaseModel, ConfigDict
+
+
+class Span(BaseModel):
+    model_config = ConfigDict(frozen=True)
+
+    line: int
+    column: int
+    end_line: int
+    end_column: int
+
+
+class SourceMap:
+    """Maps byte offsets of one file's bytes to lines and columns.
+
+    Lines end at LF, CRLF or a lone CR. Columns count bytes, 1-based.
+    """
+
+    def __init__(self, data: bytes):
+        self.data = data
+
+    @cached_property
+    def line_starts(self) -> np.ndarray:
+        buf = np.frombuffer(self.data, dtype=np.uint8)
+        lf = np.flatnonzero(buf == 10)
+        cr = np.flatnonzero(buf == 13)
+        if cr.size:
+            # a CR that is not followed by LF ends a line too
+            nxt = cr + 1
+            lone = cr[(nxt >= buf.size) | (buf[np.minimum(nxt, buf.size - 1)] != 10)]
+            ends = np.union1d(lf, lone) if lone.size else lf
+        else:
+            ends = lf
+        return np.concatenate(([0], ends + 1)).astype(np.int64)
+
+    def line_col(self, offset: int) -> tuple[int, int]:
+        starts = self.line_starts
+        i = int(np.searchsorted(starts, offset, side="right")) - 1
+        return i + 1, int(offset - starts[i]) + 1
+
+    def span(self, start: int, end: int | None = None) -> Span:
+        """Span of bytes [start, end). An empty or missing end gives a one-character span."""
+        start = max(0, min(int(start), len(self.data)))
+        if end is None or end <= start:
+            end = start + 1
+        line, col = self.line_col(start)
+        eline, ecol = self.line_col(max(start, int(end) - 1))
+        return Span(line=line, column=col, end_line=eline, end_column=ecol + 1)
+
+    def line_text(self, line: int) -> str:
+        """The text of a 1-based line, without its line ending (for excerpts)."""
+        starts = self.line_starts
+        if line < 1 or line > starts.size:
+            return ""
+        a = int(starts[line - 1])
+        b = int(starts[line]) if line < starts.size else len(self.data)
+        return self.data[a:b].rstrip(b"\r\n").decode("utf-8", "replace")
