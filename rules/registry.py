@@ -10,10 +10,32 @@ from functools import lru_cache
 
 from rules.base import Rule
 
-# Every rule module, in code order. Adding a rule = adding its module here (a test checks that
-# every module under rules/ is listed).
-RULE_MODULES: tuple[str, ...] = (
+# Each rule package lists its modules explicitly in MODULES (its __init__.py); a test checks that
+# every module file under rules/<package>/ is listed.
+RULE_PACKAGES: tuple[str, ...] = (
+    "rules.syntax",     # MD0xx  what the reader reports (lexical and grammar)
+    "rules.structure",  # MD1xx header values, MD2xx declared counts and record numbering
+    "rules.skeleton",   # MD3xx joints / hierarchy
+    "rules.mesh",       # MD4xx verts, tris, weights
+    "rules.anim",       # MD5xx hierarchy flags, components, bounds
+    "rules.pair",       # MD6xx mesh + anim together
+    "rules.camera",     # MD7xx md5camera
+    "rules.defs",       # MD8xx .def model declarations
+    "rules.meta",       # MD9xx linter meta (suppressions)
 )
+
+
+def rule_modules() -> tuple[str, ...]:
+    mods: list[str] = []
+    for pkg in RULE_PACKAGES:
+        try:
+            p = importlib.import_module(pkg)
+        except ModuleNotFoundError as e:
+            if e.name == pkg:   # package not written yet
+                continue
+            raise
+        mods.extend(f"{pkg}.{m}" for m in p.MODULES)
+    return tuple(mods)
 
 CODE_RE = re.compile(r"^MD\d{3}$")
 NAME_RE = re.compile(r"^[a-z0-9]+(-[a-z0-9]+)*$")
@@ -24,7 +46,7 @@ def all_rules() -> tuple[Rule, ...]:
     rules: list[Rule] = []
     codes: dict[str, str] = {}
     names: dict[str, str] = {}
-    for mod_name in RULE_MODULES:
+    for mod_name in rule_modules():
         mod = importlib.import_module(mod_name)
         r: Rule = mod.check.rule
         if r.code in codes or r.name in names:

@@ -1,0 +1,56 @@
+"""The one "bytes in, report out" path shared by the CLI and the REST service."""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from app import __version__
+from rules.config import LintConfig
+from rules.engine import ResolvedConfig, finish, lint, resolve
+from schemas.document import Document
+from schemas.reader import kind_from_name, read
+from schemas.report import FileReport, Report, Tool
+
+
+@dataclass
+class InputFile:
+    path: str                 # as shown in the report (never used to open anything in the service)
+    data: bytes
+    kind: str | None = None   # forced kind; else by extension, else sniffed
+
+
+@dataclass
+class Checked:
+    file: InputFile
+    doc: Document
+    report: FileReport
+
+
+def check_one(f: InputFile, rc: ResolvedConfig) -> Checked:
+    kind = f.kind or kind_from_name(f.path)
+    doc = read(f.data, kind)
+    diags = lint(doc, rc)
+    return Checked(f, doc, FileReport(path=f.path, kind=doc.kind, diagnostics=diags))
+
+
+def check_files(files: list[InputFile], config: LintConfig | ResolvedConfig | None = None,
+                *, mesh: str | None = None) -> list[FileReport]:
+    """Check files together: each alone, then every anim against the mesh it pairs with.
+
+    ``mesh`` names (by path) the md5mesh every anim is checked against; otherwise pairing is
+    automatic (see app.pairing).
+    """
+    rc = config if isinstance(config, ResolvedConfig) else resolve(config)
+    checked = [check_one(f, rc) for f in files]
+    try:
+        from app import pairing
+    except ImportError:  # pairing not available
+        return [c.report for c in checked]
+    pairing.apply(checked, rc, explicit_mesh=mesh)
+    for c in checked:
+        c.report.diagnostics[:] = finish(c.report.diagnostics, rc.max_diagnostics)
+    return [c.report for c in checked]
+
+
+def make_report(file_reports: list[FileReport]) -> Report:
+    return Report(tool=Tool(version=__version__), files=file_reports,
+                  summary=Report.summarise(file_reports))
