@@ -21,6 +21,13 @@ class LintContext:
         self.mesh = mesh if mesh is not None else (doc if isinstance(doc, MeshDocument) else None)
         self.anim = anim if anim is not None else (doc if isinstance(doc, AnimDocument) else None)
         self.mesh_path = mesh_path
+        self.cache: dict = {}   # shared analyses by key: see ``shared``
+
+    def shared(self, key, compute):
+        """Compute a shared analysis once per context: ``ctx.shared("children", lambda: ...)``."""
+        if key not in self.cache:
+            self.cache[key] = compute()
+        return self.cache[key]
 
     @property
     def camera(self) -> CameraDocument | None:

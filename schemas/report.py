@@ -6,7 +6,7 @@ from typing import Literal
 from pydantic import BaseModel, ConfigDict, Field
 
 Severity = Literal["error", "warning", "info"]
-Kind = Literal["md5mesh", "md5anim", "md5camera", "unknown"]
+Kind = Literal["md5mesh", "md5anim", "md5camera", "def", "unknown"]
 SEVERITY_RANK: dict[str, int] = {"info": 1, "warning": 2, "error": 3}
 
 
