@@ -33,6 +33,12 @@ class FileReport(BaseModel):
     paired_mesh: str | None = Field(
         default=None, description="For an md5anim: the md5mesh it was checked against, if any")
     pairing: str | None = Field(default=None, description="How the mesh was chosen (explicit, def, heuristic)")
+    truncated: bool = Field(
+        default=False, description="True when max-diagnostics-per-file dropped diagnostics from the list")
+    omitted: dict[str, int] = Field(
+        default_factory=dict, description="Exact number of diagnostics dropped by the cap, per severity")
+    suppressed: int = Field(
+        default=0, description="Diagnostics hidden by inline suppressions, per-file-ignores or the baseline")
 
 
 class Summary(BaseModel):
