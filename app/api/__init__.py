@@ -1,0 +1,1 @@
+"""The REST service: routes, dependencies, errors (RFC 9457) and the upload limit."""

@@ -1,0 +1,54 @@
+"""The validation job itself: plain data in, JSON bytes out.
+
+It runs in a pool worker (a process by default), so everything here is picklable and
+top-level. It calls the same service function as the CLI.
+"""
+from __future__ import annotations
+
+import json
+
+from schemas.report import SEVERITY_RANK
+
+FAIL_ON = ("error", "warning", "info", "none")
+
+
+def verdict(report: dict, fail_on: str) -> str:
+    """``invalid`` when any diagnostic is at or above ``fail_on`` (``none`` never fails)."""
+    if fail_on == "none":
+        return "valid"
+    threshold = SEVERITY_RANK[fail_on]
+    for f in report["files"]:
+        for d in f["diagnostics"]:
+            if SEVERITY_RANK.get(d["severity"], 0) >= threshold:
+                return "invalid"
+    return "valid"
+
+
+def validate(files: list[tuple[str, bytes, str | None]], config: dict, mesh: str | None,
+             fail_on: str) -> bytes:
+    """Check ``files`` (name, data, forced kind) together; return the report JSON with verdict."""
+    from app.service import InputFile, check_files, make_report
+    from rules.config import LintConfig
+
+    inputs = [InputFile(path=name, data=data, kind=kind) for name, data, kind in files]
+    report = make_report(check_files(inputs, LintConfig(**config), mesh=mesh)).model_dump(mode="json")
+    report["verdict"] = verdict(report, fail_on)
+    return json.dumps(report, ensure_ascii=False, separators=(",", ":")).encode()
+
+
+def check_config(config: dict) -> None:
+    """Raise ``rules.engine.ConfigError`` for unknown selectors (cheap; runs in the event loop)."""
+    from rules.config import LintConfig
+    from rules.engine import resolve
+
+    resolve(LintConfig(**config))
+
+
+def warm_up() -> bool:
+    """Import the engine and build the rule catalogue once in a fresh worker."""
+    from rules import registry
+    import app.service  # noqa: F401
+    import schemas.reader  # noqa: F401
+
+    registry.all_rules()
+    return True
