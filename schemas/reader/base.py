@@ -1,0 +1,367 @@
+"""Tolerant recursive-descent reading shared by the md5mesh, md5anim and md5camera readers.
+
+The grammar is the engine's (fixed order, case-sensitive keywords); where the engine would stop
+with a load error we report one located issue and recover at the next record or block, so one run
+reports every defect without cascades. Counts are never trusted: records are read until the next
+keyword, and the count rules compare.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from schemas.blocks import Scalar
+from schemas.document import ReaderIssue
+from schemas.lexer import EOF, NAME, NUM, PUNCT, STR, Lexer, Tok, is_nonfinite_name
+from schemas.reader import fast
+from schemas.source import SourceMap
+
+# record layout elements for the slow path
+L_KW, L_NAME, L_NUM, L_OPEN, L_CLOSE = "kw", "name", "num", "(", ")"
+FAST_CLASS = {L_KW: fast.KW, L_NUM: fast.NUM, L_OPEN: fast.OPEN, L_CLOSE: fast.CLOSE}
+
+FAST_MIN_BYTES = 2048           # below this the token parser is as fast
+FAST_CHUNK = 8 << 20            # fast-path pieces (bounded memory)
+FAST_SPLIT_MIN = 64 << 10       # a failing piece is halved down to this, then read slowly
+
+VERSION_NAMES = {
+    6: "MD5Version 6 is the Doom 3 alpha (2002) layout",
+    11: "MD5Version 11 is a later extension (ET:QW-era: mesh names, flags, vertex colours)",
+    12: "MD5Version 12 is a later extension (per-vertex normals, tangents and colours)",
+}
+
+
+class Reader:
+    def __init__(self, data: bytes, source: SourceMap, *, concat_strings: bool = False):
+        self.data = data
+        self.source = source
+        self.lx = Lexer(data, concat_strings=concat_strings)
+        self.issues: list[ReaderIssue] = []
+        self.tok: Tok = self.lx.next()
+        self.prev_end = 0
+        self.eof_reported = False
+        self.required_end = 0      # end of the last token the grammar required
+        self.declared_frames: int | None = None
+
+    # ---------------------------------------------------------------- tokens and issues
+    def advance(self) -> Tok:
+        t = self.tok
+        self.prev_end = t.end
+        self.required_end = max(self.required_end, t.end)
+        self.tok = self.lx.next()
+        return t
+
+    def seek(self, pos: int):
+        """Continue lexing at byte ``pos`` (after a fast-path section)."""
+        self.lx.pos = pos
+        self.lx._peeked = None
+        self.prev_end = pos
+        self.required_end = max(self.required_end, pos)
+        self.tok = self.lx.next()
+
+    def issue(self, rule: str, message: str, start: int, end: int | None = None, path: str = ""):
+        self.issues.append(ReaderIssue(rule=rule, message=message, start=start,
+                                       end=end if end is not None else start + 1, path=path))
+
+    def describe(self, t: Tok) -> str:
+        if t.kind == EOF:
+            return "end of file"
+        text = t.text if len(t.text) <= 40 else t.text[:37] + "..."
+        return f'"{text}"' if t.kind == STR else f"'{text}'"
+
+    def unexpected(self, expected: str, path: str = "") -> None:
+        t = self.tok
+        if t.kind == EOF:
+            if not self.eof_reported:
+                self.eof_reported = True
+                what = "the file is empty" if not self.data.strip(b" \t\r\n\x00") else "the file ends"
+                self.issue("unexpected-eof", f"{what} where {expected} was expected", max(0, len(self.data) - 1),
+                           len(self.data), path)
+            return
+        self.issue("unexpected-token", f"expected {expected}, found {self.describe(t)}", t.start, t.end, path)
+
+    def at_eof(self) -> bool:
+        return self.tok.kind == EOF
+
+    def is_kw(self, kw: str, t: Tok | None = None) -> bool:
+        t = t or self.tok
+        return t.kind in (NAME, STR) and t.text == kw
+
+    def newline_before(self, t: Tok) -> bool:
+        return b"\n" in self.data[self.prev_end:t.start] or b"\r" in self.data[self.prev_end:t.start]
+
+    # ---------------------------------------------------------------- values
+    def read_number(self, path: str, want_int: bool = False):
+        """A number as ParseInt/ParseFloat read it (optional '-' token first).
+
+        Returns (value, start, end, is_float) or None (issue reported, nothing consumed unless it was
+        a number-like token).
+        """
+        t = self.tok
+        start = t.start
+        neg = False
+        if t.kind == PUNCT and t.text == "-":
+            nxt = self.lx.peek()
+            if nxt.kind == NUM or is_nonfinite_name(nxt):
+                self.advance()
+                neg = True
+                t = self.tok
+        if t.kind == NUM:
+            self.advance()
+            v = t.value
+            if t.bad:  # already reported by the lexer (or an octal warning)
+                if isinstance(v, float) and not np.isfinite(v):
+                    return float("nan"), start, t.end, True
+            if neg and want_int and t.is_float:
+                self.issue("invalid-number", f"'-{t.text}' is a negative non-integer where the engine expects an "
+                           "integer (it fails with 'expected integer')", start, t.end, path)
+            return (-v if neg else v), start, t.end, t.is_float
+        if is_nonfinite_name(t) or (t.kind == PUNCT and t.text in ("+", "++", "--", "+=", "-=")
+                                    and self.lx.peek().kind == NUM):
+            self.advance()
+            if t.kind == PUNCT:
+                nt = self.advance()
+                self.issue("invalid-number", f"'{t.text}{nt.text}': the engine does not accept a leading "
+                           f"'{t.text}' on a number", start, nt.end, path)
+                return float("nan"), start, nt.end, True
+            self.issue("invalid-number", f"'{'-' if neg else ''}{t.text}' is not a finite number; the engine "
+                       "fails to load non-finite values", start, t.end, path)
+            return float("nan"), start, t.end, True
+        self.unexpected("an integer" if want_int else "a number", path)
+        return None
+
+    def scalar_int(self, keyword_offset: int, path: str) -> Scalar:
+        got = self.read_number(path, want_int=True)
+        if got is None:
+            return Scalar(value=None, offset=self.tok.start, end=self.tok.end, keyword_offset=keyword_offset)
+        v, s, e, is_float = got
+        return Scalar(value=v, offset=s, end=e, keyword_offset=keyword_offset, is_float=is_float)
+
+    def any_token_scalar(self, keyword_offset: int) -> Scalar:
+        t = self.advance()
+        return Scalar(value=t.text, offset=t.start, end=t.end, keyword_offset=keyword_offset)
+
+    # ---------------------------------------------------------------- grammar helpers
+    def expect_punct(self, p: str, path: str = "") -> bool:
+        if self.tok.kind == PUNCT and self.tok.text == p:
+            self.advance()
+            return True
+        self.unexpected(f"'{p}'", path)
+        return False
+
+    def keyword_int(self, kw: str, path: str, known: set[str]) -> Scalar | None:
+        """``kw <int>``; when kw is missing, report once and leave the stream at the next known keyword."""
+        if self.sync_to(kw, known, path):
+            t = self.advance()
+            return self.scalar_int(t.start, path)
+        return None
+
+    def sync_to(self, kw: str, known: set[str], path: str = "", limit: int = 64) -> bool:
+        """True when the current token is ``kw``. Otherwise report it missing; skip unknown tokens
+        (at most ``limit``) up to ``kw`` or another known keyword, consuming ``kw`` only if found."""
+        if self.is_kw(kw):
+            return True
+        self.unexpected(f"'{kw}'", path)
+        skipped = 0
+        while not self.at_eof() and skipped < limit:
+            if self.is_kw(kw):
+                return True
+            if self.tok.kind in (NAME, STR) and self.tok.text in known:
+                return False
+            if self.tok.kind == PUNCT and self.tok.text in ("{", "}"):
+                return False
+            self.advance()
+            skipped += 1
+        return False
+
+    def open_block(self, kw: str, known: set[str], path: str) -> bool:
+        """``kw {``. Returns True when the block body can be read."""
+        found = self.sync_to(kw, known, path)
+        if found:
+            self.advance()
+        if self.tok.kind == PUNCT and self.tok.text == "{":
+            self.advance()
+            return True
+        if found:
+            self.unexpected("'{'", path)
+        return found
+
+    def close_block(self, path: str, stop: set[str]) -> int:
+        """Expect ``}``; on anything else report once and skip to the matching ``}`` or a stop keyword."""
+        if self.tok.kind == PUNCT and self.tok.text == "}":
+            end = self.tok.end
+            self.advance()
+            return end
+        self.unexpected("'}'", path)
+        while not self.at_eof():
+            if self.tok.kind == PUNCT and self.tok.text == "}":
+                end = self.tok.end
+                self.advance()
+                return end
+            if self.tok.kind in (NAME, STR) and self.tok.text in stop:
+                break
+            self.advance()
+        return self.prev_end
+
+    # ---------------------------------------------------------------- rows
+    def read_rows(self, layout: tuple[str, ...], keyword: str | None, terminators: tuple[bytes, ...],
+                  path: str, names: list[str] | None = None) -> tuple[np.ndarray, np.ndarray]:
+        """Records of ``layout`` until a terminator keyword / '}' / EOF.
+
+        Returns (values (n, fields) float64, offsets (n,) int64). Sections without names take the
+        numpy fast path; pieces that fail it are read token by token.
+        """
+        nnum = layout.count(L_NUM)
+        start = self.tok.start
+        if self.at_eof():
+            return np.zeros((0, nnum)), np.zeros(0, np.int64)
+        if names is None and L_NAME not in layout:
+            end = self._section_end(start, terminators)
+            if end - start >= FAST_MIN_BYTES:
+                fl = tuple(FAST_CLASS[x] for x in layout)
+                kwb = keyword.encode() if keyword else None
+                vals, offs = [], []
+                for lo, hi in self._pieces(start, end, kwb):
+                    self._fast_or_slow(lo, hi, fl, kwb, layout, keyword, path, vals, offs)
+                self.seek(end)
+                return self._stack(vals, offs, nnum)
+        vals, offs = [], []
+        self._slow_rows(layout, keyword, path, vals, offs, names, None)
+        return self._stack(vals, offs, nnum)
+
+    @staticmethod
+    def _stack(vals, offs, nnum):
+        if not vals:
+            return np.zeros((0, nnum)), np.zeros(0, np.int64)
+        if all(isinstance(v, np.ndarray) for v in vals) and len(vals) == 1:
+            return vals[0], offs[0]
+        v = np.concatenate([np.asarray(x, dtype=np.float64).reshape(-1, nnum) for x in vals])
+        o = np.concatenate([np.asarray(x, dtype=np.int64).reshape(-1) for x in offs])
+        return v, o
+
+    def _section_end(self, start: int, terminators: tuple[bytes, ...]) -> int:
+        ends = [self.data.find(t, start) for t in terminators]
+        ends = [e for e in ends if e >= 0]
+        return min(ends) if ends else len(self.data)
+
+    def _pieces(self, lo: int, hi: int, kw: bytes | None):
+        """Split [lo, hi) into pieces of about FAST_CHUNK bytes at record starts."""
+        pos = lo
+        while hi - pos > FAST_CHUNK:
+            cut = self._record_boundary(pos + FAST_CHUNK, hi, kw)
+            if cut is None:
+                break
+            yield pos, cut
+            pos = cut
+        yield pos, hi
+
+    def _record_boundary(self, at: int, hi: int, kw: bytes | None) -> int | None:
+        """A byte offset in (at, hi) where a line begins with a record (keyword or '(')."""
+        probe = (b"\n" + kw) if kw else b"\n("
+        i = self.data.find(b"\n", at, hi)
+        while 0 <= i < hi:
+            j = i + 1
+            while j < hi and self.data[j] in (9, 32):
+                j += 1
+            if self.data.startswith(probe[1:], j):
+                return i + 1
+            i = self.data.find(b"\n", j, hi)
+            if i - at > (1 << 20):
+                return None
+        return None
+
+    def _fast_or_slow(self, lo, hi, fl, kwb, layout, keyword, path, vals, offs):
+        got = fast.parse_records(self.data, lo, hi, fl, kwb)
+        if got is not None:
+            vals.append(got[0])
+            offs.append(got[1])
+            return
+        if hi - lo > FAST_SPLIT_MIN:
+            mid = self._record_boundary(lo + (hi - lo) // 2, hi, kwb)
+            if mid is not None and lo < mid < hi:
+                self._fast_or_slow(lo, mid, fl, kwb, layout, keyword, path, vals, offs)
+                self._fast_or_slow(mid, hi, fl, kwb, layout, keyword, path, vals, offs)
+                return
+        self.seek(lo)
+        self._slow_rows(layout, keyword, path, vals, offs, None, hi, first_index=None)
+
+    def _row_count(self, vals) -> int:
+        return sum(len(v) for v in vals)
+
+    def _slow_rows(self, layout, keyword, path, vals, offs, names, limit, first_index=None):
+        """Token-by-token records. A record that breaks is reported once and kept with NaN for the
+        values that could not be read; reading resumes at the next record."""
+        rows, roffs = [], []
+        base = sum(len(v) for v in vals)
+        while not self.at_eof() and (limit is None or self.tok.start < limit):
+            t = self.tok
+            if t.kind == PUNCT and t.text == "}":
+                break
+            if keyword:
+                if not self.is_kw(keyword):
+                    if t.kind in (NAME, STR) and t.text.startswith("num"):
+                        break   # the next section
+                    self.unexpected(f"'{keyword}'", f"{path}[{base + len(rows)}]")
+                    self.advance()
+                    self._skip_record(keyword, limit)
+                    continue
+            elif t.kind == NAME and t.text in _SECTION_WORDS:
+                break
+            row = [np.nan] * layout.count(L_NUM)
+            rpath = f"{path}[{base + len(rows)}]"
+            start = t.start
+            ok = self._record(layout, row, rpath, names)
+            rows.append(row)
+            roffs.append(start)
+            if not ok:
+                self._skip_record(keyword, limit)
+                if self.tok.start == start and not self.at_eof():
+                    self.advance()   # always make progress
+        if rows:
+            vals.append(np.asarray(rows, dtype=np.float64))
+            offs.append(np.asarray(roffs, dtype=np.int64))
+
+    def _record(self, layout, row, rpath, names) -> bool:
+        k = 0
+        for el in layout:
+            t = self.tok
+            if el == L_KW:
+                self.advance()
+            elif el == L_NAME:
+                if t.kind == EOF or (t.kind == PUNCT and t.text in "(){}"):
+                    self.unexpected("a joint name", rpath)
+                    if names is not None:
+                        names.append("")
+                    return False
+                self.advance()
+                if names is not None:
+                    names.append(t.text)
+            elif el == L_NUM:
+                got = self.read_number(rpath)
+                if got is None:
+                    return False
+                row[k] = float(got[0])
+                k += 1
+            else:
+                if not (t.kind == PUNCT and t.text == el):
+                    self.unexpected(f"'{el}'", rpath)
+                    return False
+                self.advance()
+        return True
+
+    def _skip_record(self, keyword, limit):
+        """Skip to the start of the next record: the keyword, a new line, or the section end."""
+        while not self.at_eof() and (limit is None or self.tok.start < limit):
+            t = self.tok
+            if t.kind == PUNCT and t.text == "}":
+                return
+            if keyword and self.is_kw(keyword):
+                return
+            if t.kind == NAME and t.text in _SECTION_WORDS:
+                return
+            if not keyword and self.newline_before(t) and self.prev_end > 0:
+                return
+            self.advance()
+
+
+_SECTION_WORDS = {"numverts", "numtris", "numweights", "mesh", "shader", "joints", "hierarchy", "bounds",
+                  "baseframe", "frame", "numMeshes", "numJoints", "numFrames", "camera", "cuts"}

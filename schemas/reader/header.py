@@ -1,0 +1,87 @@
+"""``MD5Version`` and ``commandline``, shared by the three formats, and the trailing-content check."""
+from __future__ import annotations
+
+from schemas.blocks import Scalar
+from schemas.document import ReaderIssue
+from schemas.lexer import EOF, NAME, STR
+from schemas.reader.base import VERSION_NAMES, Reader
+
+V6_MARKERS = {"numbones", "numchannels", "nummeshes", "bone", "channel"}
+
+
+def read_header(r: Reader, known: set[str], doc) -> bool:
+    """Read the version and commandline into ``doc``. Returns False when the body must not be read
+    (another MD5 version: one precise diagnostic instead of a cascade)."""
+    if r.at_eof():
+        r.unexpected("'MD5Version'", "MD5Version")
+        return False
+    if not r.is_kw("MD5Version"):
+        # a file that does not start with MD5Version: report once, look a little further for it
+        r.unexpected("'MD5Version'", "MD5Version")
+        for _ in range(16):
+            if r.at_eof() or r.is_kw("MD5Version") or (r.tok.kind in (NAME, STR) and r.tok.text in known):
+                break
+            r.advance()
+    if r.is_kw("MD5Version"):
+        kw = r.advance()
+        doc.version = r.scalar_int(kw.start, "MD5Version")
+        v = doc.version.value
+        if isinstance(v, (int, float)) and v == v and int(v) != 10:
+            iv = int(v)
+            variant = {6: "v6", 11: "v11", 12: "v12"}.get(iv)
+            doc.variant = variant
+            what = VERSION_NAMES.get(iv, f"MD5Version {iv} is not a known variant")
+            r.issue("unsupported-version", f"{what}; Doom 3 loads only MD5Version 10 (it fails with "
+                    f"'Invalid version {iv}.  Should be version 10')", doc.version.offset, doc.version.end,
+                    "MD5Version")
+            return False
+    # commandline <token>
+    if r.is_kw("commandline"):
+        kw = r.advance()
+        t = r.tok
+        if t.kind == EOF or (t.kind in (NAME, STR) and t.text in known and t.kind == NAME):
+            r.issue("missing-commandline", "'commandline' has no value (the engine would take the next keyword "
+                    "as the value and fail)", kw.start, kw.end, "commandline")
+            doc.commandline = Scalar(value=None, offset=kw.start, end=kw.end, keyword_offset=kw.start)
+        else:
+            doc.commandline = r.any_token_scalar(kw.start)
+    else:
+        t = r.tok
+        r.issue("missing-commandline", f"expected 'commandline' after the version, found {r.describe(t)} "
+                "(the engine requires it)", t.start if t.kind != EOF else max(0, len(r.data) - 1),
+                t.end if t.kind != EOF else len(r.data), "commandline")
+    # the Doom 3 alpha body under a v10 header
+    if r.tok.kind in (NAME, STR) and r.tok.text in V6_MARKERS:
+        doc.variant = "v6-body"
+        r.issue("unsupported-version", f"the header says MD5Version 10 but the body is the MD5Version 6 "
+                f"(Doom 3 alpha) layout ('{r.tok.text}'); Doom 3 fails to load it", r.tok.start, r.tok.end,
+                "MD5Version")
+        return False
+    return True
+
+
+def finish(r: Reader, doc, body_read: bool = True):
+    """Record where ignored trailing content starts, and classify NUL bytes."""
+    if not body_read:   # another version: the header diagnostic says it all
+        doc.issues = r.issues + [ReaderIssue(rule=a, message=b, start=c, end=d) for a, b, c, d in r.lx.issues
+                                 if c < r.required_end]
+        return
+    if not r.at_eof():
+        doc.tail_offset = r.tok.start
+        t = r.tok
+        r.issue("trailing-content", f"content after the last block is never read by the engine (starts with "
+                f"{r.describe(t)})", t.start, t.end, "")
+    # lex the rest so that lexical problems in it are still seen, but the engine never reads it
+    while not r.at_eof():
+        r.tok = r.lx.next()
+    for pos in r.lx.nuls:
+        if pos < r.required_end:
+            r.issue("invalid-character", "NUL byte: the engine stops reading the file here, so everything "
+                    "after it is lost", pos, pos + 1, "")
+        else:
+            r.issue("trailing-content", "NUL byte after the last block (ignored by the engine)", pos, pos + 1, "")
+            break
+    for rule, msg, s, e in r.lx.issues:
+        r.issue(rule, msg, s, e, "")
+    doc.issues = r.issues
+
