@@ -87,7 +87,8 @@ class CameraDocument(Document):
     frame_rate: Scalar | None = None
     num_cuts: Scalar | None = None
     cuts: list[Scalar] = Field(default_factory=list)
-    cuts_offset: int | None = None
+    cuts_offset: int | None = None  # byte offset of the `cuts` keyword
+    cuts_end: int | None = None     # byte offset just after the cuts block's '}' (None: never closed)
     camera: CameraBlock | None = None
 
 
