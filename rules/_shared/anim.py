@@ -1,0 +1,59 @@
+"""Shared md5anim analyses: hierarchy flags, component spans and per-joint bits.
+
+Cached on the LintContext with ``ctx.shared``; vectorised over the hierarchy rows.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+BIT_NAMES = ("Tx", "Ty", "Tz", "Qx", "Qy", "Qz")
+
+
+@dataclass(frozen=True)
+class Spans:
+    """The animated-component span [start, start + popcount) of every hierarchy joint."""
+
+    flags: np.ndarray      # int64 as the engine reads it (truncated)
+    start: np.ndarray      # int64 startIndex
+    bits: np.ndarray       # bool (joints, 6): flags & 63, bit k = BIT_NAMES[k]
+    pop: np.ndarray        # int64 popcount of flags & 63
+    readable: np.ndarray   # bool: flags and startIndex are finite numbers
+    flags_valid: np.ndarray  # bool: readable and 0 <= flags <= 63
+
+
+def _ints(values: np.ndarray) -> np.ndarray:
+    with np.errstate(invalid="ignore"):
+        return np.trunc(np.clip(np.nan_to_num(values), -2**60, 2**60)).astype(np.int64)
+
+
+def spans(ctx) -> Spans | None:
+    """Spans of the md5anim hierarchy, or None when there is no hierarchy block."""
+
+    def compute():
+        h = getattr(ctx.doc, "hierarchy", None)
+        if h is None:
+            return None
+        f_raw, s_raw = h.col("flags"), h.col("start")
+        readable = np.isfinite(f_raw) & np.isfinite(s_raw)
+        flags, start = _ints(f_raw), _ints(s_raw)
+        bits = ((flags[:, None] >> np.arange(6)) & 1).astype(bool)
+        return Spans(flags, start, bits, bits.sum(axis=1).astype(np.int64), readable,
+                     readable & (flags >= 0) & (flags <= 63))
+
+    return ctx.shared("anim.spans", compute)
+
+
+def num_animated_components(ctx) -> int | None:
+    s = getattr(ctx.doc, "num_animated_components", None)
+    return s.int_value if s is not None else None
+
+
+def joint_label(names: list[str], i: int) -> str:
+    name = names[i] if i < len(names) else "?"
+    return f"joint {i} ({name!r})"
+
+
+def bit_names(flags: int) -> str:
+    return " ".join(n for k, n in enumerate(BIT_NAMES) if flags >> k & 1) or "none"

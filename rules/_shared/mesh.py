@@ -1,0 +1,84 @@
+"""Shared md5mesh analyses: per-mesh integer columns, weight ranges and valid-row masks.
+
+Each function caches its result on the LintContext (``ctx.shared``), keyed by mesh index, so the
+rules that need the same arrays (vertex-without-weights, weight-range-out-of-bounds,
+weight-sum-not-one, too-many-weights, unused-weight ...) compute them once. Everything is
+vectorised: no Python loop over rows, no allocation by a declared count (only by records present).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from schemas.document import Mesh
+
+
+@dataclass(frozen=True)
+class WeightRanges:
+    """The weight range [start, start + count) of every vert of one mesh."""
+
+    start: np.ndarray      # int64, engine-truncated startWeight
+    count: np.ndarray      # int64, engine-truncated weight count
+    readable: np.ndarray   # bool: both fields are finite numbers (the reader may leave NaN for a gap)
+    in_bounds: np.ndarray  # bool: readable and 0 <= start and start + max(count, 0) <= numweights
+    valid: np.ndarray      # bool: in_bounds and count >= 1 (the range names real weights)
+    num_weights: int       # weight records present
+
+
+def _ints(values: np.ndarray) -> np.ndarray:
+    with np.errstate(invalid="ignore"):
+        return np.trunc(np.clip(np.nan_to_num(values), -2**60, 2**60)).astype(np.int64)
+
+
+def weight_ranges(ctx, mesh: Mesh) -> WeightRanges:
+    def compute() -> WeightRanges:
+        v = mesh.verts
+        s_raw, c_raw = v.col("start"), v.col("count")
+        readable = np.isfinite(s_raw) & np.isfinite(c_raw)
+        start, count = _ints(s_raw), _ints(c_raw)
+        nw = len(mesh.weights)
+        in_bounds = readable & (start >= 0) & (start + np.maximum(count, 0) <= nw)
+        return WeightRanges(start, count, readable, in_bounds, in_bounds & (count >= 1), nw)
+
+    return ctx.shared(("mesh.weight_ranges", mesh.index), compute)
+
+
+def bias_sums(ctx, mesh: Mesh) -> np.ndarray:
+    """Sum of the biases of each vert's weights (NaN where the range is not valid)."""
+
+    def compute() -> np.ndarray:
+        wr = weight_ranges(ctx, mesh)
+        bias = np.nan_to_num(mesh.weights.col("bias"), nan=0.0, posinf=0.0, neginf=0.0)
+        csum = np.concatenate(([0.0], np.cumsum(bias)))
+        out = np.full(len(wr.start), np.nan)
+        ok = wr.valid
+        s = wr.start[ok]
+        out[ok] = csum[s + wr.count[ok]] - csum[s]
+        return out
+
+    return ctx.shared(("mesh.bias_sums", mesh.index), compute)
+
+
+def tri_corners(ctx, mesh: Mesh) -> tuple[np.ndarray, np.ndarray]:
+    """(corners int64 (tris, 3), readable bool (tris, 3)) of one mesh's triangles."""
+
+    def compute():
+        raw = mesh.tris.cols("v0", "v1", "v2")
+        return _ints(raw), np.isfinite(raw)
+
+    return ctx.shared(("mesh.tri_corners", mesh.index), compute)
+
+
+def weight_joints(ctx, mesh: Mesh) -> tuple[np.ndarray, np.ndarray]:
+    """(joint int64, readable bool) of one mesh's weights."""
+
+    def compute():
+        raw = mesh.weights.col("joint")
+        return _ints(raw), np.isfinite(raw)
+
+    return ctx.shared(("mesh.weight_joints", mesh.index), compute)
+
+
+def meshes(ctx) -> list[Mesh]:
+    return list(getattr(ctx.doc, "meshes", None) or [])
