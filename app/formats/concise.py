@@ -1,0 +1,16 @@
+"""concise: one line per diagnostic (``path:line:col: CODE severity: message [rule]``), folded."""
+from __future__ import annotations
+
+from app.formats import fold, fold_note, headline, summary_line
+
+
+def render(ctx) -> str:
+    out: list[str] = []
+    for f in ctx.report.files:
+        for d, others in fold(f.diagnostics, ctx.fold_threshold):
+            line = headline(f.path, d)
+            if others:
+                line += f" ({fold_note(d, others)})"
+            out.append(line)
+    out.append(summary_line(ctx.report))
+    return "\n".join(out) + "\n"

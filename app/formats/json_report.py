@@ -1,0 +1,8 @@
+"""json: exactly ``schemas.report.Report`` (the contract other tools parse). Nothing folded."""
+from __future__ import annotations
+
+import json
+
+
+def render(ctx) -> str:
+    return json.dumps(ctx.report.model_dump(mode="json"), indent=2) + "\n"

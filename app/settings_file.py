@@ -1,0 +1,304 @@
+"""Configuration files: discovery, parsing and validation.
+
+``[tool.md5lint]`` in ``pyproject.toml``, or the top level of ``md5lint.toml`` / ``.md5lint.toml``.
+For each checked file the closest such file walking up from the file's folder wins (no merging,
+as in ruff); in one folder ``md5lint.toml`` beats ``.md5lint.toml`` beats ``pyproject.toml`` (a
+pyproject without a ``[tool.md5lint]`` table is skipped). ``--config PATH`` uses one file for
+every input; ``--isolated`` uses none.
+
+Every key, rule selector and value is validated: a mistake raises ``SettingsError`` with the file
+name, and the CLI exits with code 2.
+"""
+from __future__ import annotations
+
+import difflib
+import fnmatch
+import os
+from dataclasses import dataclass, replace
+from pathlib import Path
+from typing import Any
+
+CONFIG_NAMES = ("md5lint.toml", ".md5lint.toml", "pyproject.toml")
+LEVELS = ("error", "warning", "info")
+FAIL_ON = ("error", "warning", "info", "never")
+KEYS = ("select", "extend-select", "ignore", "per-file-ignores", "severity", "fail-on",
+        "max-diagnostics-per-file", "rules")
+
+
+class SettingsError(ValueError):
+    """A configuration file or option that cannot be used (exit code 2)."""
+
+
+@dataclass(frozen=True)
+class Settings:
+    """One configuration layer: a file's settings (``source``) or the defaults (``source=None``)."""
+
+    source: Path | None = None
+    select: tuple[str, ...] | None = None
+    extend_select: tuple[str, ...] = ()
+    ignore: tuple[str, ...] = ()
+    per_file_ignores: tuple[tuple[str, tuple[str, ...]], ...] = ()
+    severity: tuple[tuple[str, str], ...] = ()
+    fail_on: str | None = None
+    max_diagnostics_per_file: int | None = None
+    rules: tuple[tuple[str, tuple[tuple[str, Any], ...]], ...] = ()   # rule -> options (hashable)
+
+    @property
+    def root(self) -> Path:
+        """The folder per-file-ignores globs are relative to."""
+        return self.source.parent if self.source else Path.cwd()
+
+    def with_cli(self, *, select=None, extend_select=(), ignore=(), fail_on=None,
+                 severity=()) -> "Settings":
+        """CLI options over this layer: --select replaces, --extend-select/--ignore/--severity add."""
+        return replace(
+            self,
+            select=tuple(select) if select is not None else self.select,
+            extend_select=(*self.extend_select, *extend_select) if select is None else tuple(extend_select),
+            ignore=(*self.ignore, *ignore),
+            severity=(*self.severity, *severity),
+            fail_on=fail_on or self.fail_on)
+
+    # ---- to the engine -------------------------------------------------------------------
+    def lint_config(self):
+        from rules.config import LintConfig
+        return LintConfig(
+            select=self.select if self.select is not None else ("ALL",),
+            extend_select=self.extend_select,
+            ignore=self.ignore,
+            severity=dict(self.severity),
+            options={name: dict(opts) for name, opts in self.rules},
+            max_diagnostics=0)   # the CLI caps after suppressions (app.cli)
+
+    @property
+    def effective_fail_on(self) -> str:
+        return self.fail_on or "error"
+
+    @property
+    def cap(self) -> int:
+        return self.max_diagnostics_per_file or 0
+
+    def ignored_for(self, file_path: str) -> tuple[str, ...]:
+        """Selectors that per-file-ignores disable for one file (matched relative to root)."""
+        if not self.per_file_ignores:
+            return ()
+        rel = _relative(file_path, self.root)
+        base = rel.rsplit("/", 1)[-1]
+        out: list[str] = []
+        for pattern, sels in self.per_file_ignores:
+            pat = pattern[2:] if pattern.startswith("./") else pattern
+            target = rel if "/" in pat else base
+            if fnmatch.fnmatchcase(target, pat) or fnmatch.fnmatchcase(rel, pat):
+                out.extend(sels)
+        return tuple(out)
+
+    def describe(self) -> dict[str, Any]:
+        return {
+            "source": str(self.source) if self.source else None,
+            "select": list(self.select) if self.select is not None else ["ALL"],
+            "extend-select": list(self.extend_select),
+            "ignore": list(self.ignore),
+            "per-file-ignores": {p: list(s) for p, s in self.per_file_ignores},
+            "severity": dict(self.severity),
+            "fail-on": self.effective_fail_on,
+            "max-diagnostics-per-file": self.cap,
+            "rules": {name: dict(opts) for name, opts in self.rules},
+        }
+
+
+def _relative(file_path: str, root: Path) -> str:
+    p = Path(file_path)
+    try:
+        p = p.resolve().relative_to(root.resolve())
+    except (ValueError, OSError):
+        pass
+    return p.as_posix()
+
+
+# ---- parsing and validation ------------------------------------------------------------------
+
+def _suggest(word: str, choices) -> str:
+    close = difflib.get_close_matches(word, list(choices), n=1)
+    return f" (did you mean {close[0]!r}?)" if close else ""
+
+
+def _selectors(value: Any, where: str, origin: str) -> tuple[str, ...]:
+    from rules import registry
+    if isinstance(value, str):
+        value = [value]
+    if not isinstance(value, list) or not all(isinstance(v, str) for v in value):
+        raise SettingsError(f"{origin}: {where} must be a list of rule codes, code prefixes or names")
+    for v in value:
+        if not registry.is_valid_selector(v):
+            names = [r.name for r in registry.all_rules()] + [r.code for r in registry.all_rules()]
+            raise SettingsError(f"{origin}: {where}: unknown rule or code {v!r}{_suggest(v, names)}")
+    return tuple(v.strip() for v in value)
+
+
+def validate_selectors(values, where: str, origin: str = "command line") -> tuple[str, ...]:
+    return _selectors(list(values), where, origin)
+
+
+def validate_severity(mapping: Any, origin: str) -> tuple[tuple[str, str], ...]:
+    if not isinstance(mapping, dict):
+        raise SettingsError(f"{origin}: severity must be a table of rule = level")
+    out = []
+    for sel, level in mapping.items():
+        _selectors([sel], f"severity.{sel}", origin)
+        if level not in LEVELS:
+            raise SettingsError(f"{origin}: severity.{sel}: {level!r} is not one of {', '.join(LEVELS)}")
+        out.append((sel, level))
+    return tuple(out)
+
+
+def parse_table(table: dict[str, Any], source: Path | None, origin: str | None = None) -> Settings:
+    """Validate one ``[tool.md5lint]`` table into Settings."""
+    origin = origin or str(source)
+    if not isinstance(table, dict):
+        raise SettingsError(f"{origin}: [tool.md5lint] must be a table")
+    for key in table:
+        if key not in KEYS:
+            hint = _suggest(key, KEYS)
+            if "_" in key and key.replace("_", "-") in KEYS:
+                hint = f" (use {key.replace('_', '-')!r})"
+            raise SettingsError(f"{origin}: unknown key {key!r}{hint}; known keys: {', '.join(KEYS)}")
+    kw: dict[str, Any] = {"source": source}
+    if "select" in table:
+        kw["select"] = _selectors(table["select"], "select", origin)
+    if "extend-select" in table:
+        kw["extend_select"] = _selectors(table["extend-select"], "extend-select", origin)
+    if "ignore" in table:
+        kw["ignore"] = _selectors(table["ignore"], "ignore", origin)
+    if "per-file-ignores" in table:
+        pfi = table["per-file-ignores"]
+        if not isinstance(pfi, dict):
+            raise SettingsError(f"{origin}: per-file-ignores must be a table of glob = [rules]")
+        kw["per_file_ignores"] = tuple(
+            (glob, _selectors(sels, f"per-file-ignores.{glob!r}", origin)) for glob, sels in pfi.items())
+    if "severity" in table:
+        kw["severity"] = validate_severity(table["severity"], origin)
+    if "fail-on" in table:
+        v = table["fail-on"]
+        if v not in FAIL_ON:
+            raise SettingsError(f"{origin}: fail-on: {v!r} is not one of {', '.join(FAIL_ON)}")
+        kw["fail_on"] = v
+    if "max-diagnostics-per-file" in table:
+        v = table["max-diagnostics-per-file"]
+        if isinstance(v, bool) or not isinstance(v, int) or v < 0:
+            raise SettingsError(f"{origin}: max-diagnostics-per-file must be an integer >= 0 (0 = no cap)")
+        kw["max_diagnostics_per_file"] = v
+    if "rules" in table:
+        kw["rules"] = _rule_options(table["rules"], origin)
+    settings = Settings(**kw)
+    _check_engine(settings, origin)
+    return settings
+
+
+def _rule_options(rules_table: Any, origin: str):
+    from rules import registry
+    if not isinstance(rules_table, dict):
+        raise SettingsError(f"{origin}: rules must be a table of [rules.<rule-name>] tables")
+    out = []
+    for name, opts in rules_table.items():
+        r = registry.get(name)
+        if r is None:
+            names = [x.name for x in registry.all_rules()]
+            raise SettingsError(f"{origin}: rules.{name}: unknown rule{_suggest(name, names)}")
+        if not isinstance(opts, dict):
+            raise SettingsError(f"{origin}: rules.{name} must be a table of options")
+        fields = set(r.options.model_fields)
+        conv = []
+        for k, v in opts.items():
+            key = k.replace("-", "_")
+            if key not in fields:
+                known = ", ".join(sorted(f.replace("_", "-") for f in fields)) or "none"
+                raise SettingsError(f"{origin}: rules.{name}: unknown option {k!r} (options: {known})")
+            conv.append((key, v))
+        out.append((r.name, tuple(conv)))
+    return tuple(out)
+
+
+def _check_engine(settings: Settings, origin: str) -> None:
+    """Let the engine validate option values (types, ranges) now, with the file named."""
+    from rules.engine import ConfigError, resolve
+    try:
+        resolve(settings.lint_config())
+    except ConfigError as e:
+        raise SettingsError(f"{origin}: {e}") from None
+
+
+def load_file(path: Path) -> Settings:
+    """Read a config file given explicitly (``--config``) or found by discovery."""
+    import tomllib
+    try:
+        data = tomllib.loads(path.read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise SettingsError(f"config file not found: {path}") from None
+    except (OSError, UnicodeDecodeError) as e:
+        raise SettingsError(f"cannot read config file {path}: {e}") from None
+    except tomllib.TOMLDecodeError as e:
+        raise SettingsError(f"{path}: invalid TOML: {e}") from None
+    if path.name == "pyproject.toml":
+        table = data.get("tool", {}).get("md5lint")
+        if table is None:
+            if "md5lint" in data:
+                raise SettingsError(f"{path}: use a [tool.md5lint] table in pyproject.toml")
+            return Settings(source=path)
+        return parse_table(table, path)
+    return parse_table(data, path)
+
+
+def _has_md5lint_table(path: Path) -> bool:
+    try:
+        text = path.read_text(encoding="utf-8", errors="replace")
+    except OSError:
+        return False
+    if "md5lint" not in text:   # cheap pre-check; tomllib decides below
+        return False
+    import tomllib
+    try:
+        return "md5lint" in tomllib.loads(text).get("tool", {})
+    except tomllib.TOMLDecodeError:
+        return True   # let load_file report the syntax error
+
+
+class Discovery:
+    """Finds and caches the closest configuration for each folder."""
+
+    def __init__(self, *, config: Path | None = None, isolated: bool = False):
+        self.fixed: Settings | None = None
+        if isolated:
+            self.fixed = Settings()
+        elif config is not None:
+            self.fixed = load_file(config)
+        self._by_dir: dict[str, Path | None] = {}
+        self._loaded: dict[Path, Settings] = {}
+
+    def config_path_for_dir(self, folder: Path) -> Path | None:
+        key = str(folder)
+        if key in self._by_dir:
+            return self._by_dir[key]
+        found: Path | None = None
+        for name in CONFIG_NAMES:
+            cand = folder / name
+            if cand.is_file() and (name != "pyproject.toml" or _has_md5lint_table(cand)):
+                found = cand
+                break
+        if found is None:
+            parent = folder.parent
+            found = self.config_path_for_dir(parent) if parent != folder else None
+        self._by_dir[key] = found
+        return found
+
+    def for_path(self, path: str | os.PathLike | None) -> Settings:
+        """Settings for a file (or, for stdin/None, the current folder)."""
+        if self.fixed is not None:
+            return self.fixed
+        start = Path(path).absolute().parent if path else Path.cwd()
+        cfg = self.config_path_for_dir(start)
+        if cfg is None:
+            return Settings()
+        if cfg not in self._loaded:
+            self._loaded[cfg] = load_file(cfg)
+        return self._loaded[cfg]
+

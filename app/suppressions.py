@@ -1,0 +1,142 @@
+"""Inline suppressions and MD901 unused-suppression.
+
+``// md5lint: ignore[rule-or-code, ...] -- reason`` hides matching diagnostics that start on the
+comment's line or the next line; ``// md5lint: ignore-file[...]`` hides them in the whole file.
+Entries are rule names, codes, code prefixes or ``ALL`` (rules.registry.matches). A ``//`` inside a
+quoted string or inside a ``/* */`` comment is not a suppression. Each entry that matched nothing
+is reported as MD901 unused-suppression (when that rule is enabled), at the entry's position.
+"""
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass, field
+
+from schemas.report import Diagnostic
+
+# strings and block comments are matched so that a `//` inside them is skipped
+_SCAN = re.compile(rb'"[^"\r\n]*"?|/\*.*?(?:\*/|\Z)|//[^\r\n]*', re.S)
+_DIRECTIVE = re.compile(rb"//\s*md5lint:\s*(ignore|ignore-file)\s*\[([^\]\r\n]*)\]")
+_ENTRY = re.compile(rb"[^,\s]+")
+
+UNUSED_CODE = "MD901"
+UNUSED_NAME = "unused-suppression"
+
+
+@dataclass
+class Entry:
+    selector: str
+    start: int          # byte offset of the entry inside the comment
+    end: int
+    used: int = 0
+
+
+@dataclass
+class Directive:
+    file_level: bool
+    line: int           # 1-based line of the comment
+    entries: list[Entry] = field(default_factory=list)
+
+    def covers(self, line: int) -> bool:
+        return self.file_level or line in (self.line, self.line + 1)
+
+
+def parse(data: bytes, source=None) -> list[Directive]:
+    """All suppression directives of a file (fast path: files without ``md5lint:`` have none)."""
+    if b"md5lint:" not in data:
+        return []
+    if source is None:
+        from schemas.source import SourceMap
+        source = SourceMap(data)
+    out: list[Directive] = []
+    for m in _SCAN.finditer(data):
+        if not m.group().startswith(b"//"):
+            continue
+        d = _DIRECTIVE.match(data, m.start(), m.end())
+        if not d:
+            continue
+        line, _ = source.line_col(m.start())
+        directive = Directive(file_level=d.group(1) == b"ignore-file", line=line)
+        for e in _ENTRY.finditer(data, d.start(2), d.end(2)):
+            directive.entries.append(Entry(e.group().decode("ascii", "replace"), e.start(), e.end()))
+        out.append(directive)
+    return out
+
+
+def apply(diagnostics: list[Diagnostic], data: bytes, *, rc=None, source=None,
+          report_unused: bool = True) -> tuple[list[Diagnostic], int]:
+    """Drop suppressed diagnostics; add MD901 for unused entries. Returns (kept, suppressed count).
+
+    ``rc`` (rules.engine.ResolvedConfig) decides whether MD901 is enabled and at which severity.
+    """
+    directives = parse(data, source)
+    if not directives:
+        return diagnostics, 0
+    from rules import registry
+    known: dict[str, bool] = {}
+
+    def valid(sel: str) -> bool:
+        if sel not in known:
+            known[sel] = registry.is_valid_selector(sel)
+        return known[sel]
+
+    kept: list[Diagnostic] = []
+    suppressed = 0
+    file_level = [d for d in directives if d.file_level]
+    by_line: dict[int, list[Directive]] = {}
+    for d in directives:
+        if not d.file_level:
+            by_line.setdefault(d.line, []).append(d)
+            by_line.setdefault(d.line + 1, []).append(d)
+    for diag in diagnostics:
+        hit = False
+        for d in (*by_line.get(diag.line, ()), *file_level):
+            for e in d.entries:
+                if valid(e.selector) and _matches(e.selector, diag):
+                    e.used += 1
+                    hit = True
+        if hit and diag.code != UNUSED_CODE:
+            suppressed += 1
+        else:
+            kept.append(diag)
+    if report_unused:
+        kept.extend(_unused(directives, data, rc, source, valid))
+    return kept, suppressed
+
+
+def _matches(selector: str, diag: Diagnostic) -> bool:
+    from rules import registry
+    r = registry.get(diag.code)
+    if r is None:
+        return selector in (diag.code, diag.rule)
+    return registry.matches(selector, r)
+
+
+def _unused(directives, data, rc, source, valid) -> list[Diagnostic]:
+    from rules import registry
+    rule = registry.get(UNUSED_CODE)
+    if rule is None:
+        return []
+    if rc is not None and not any(r.code == UNUSED_CODE for r in rc.rules):
+        return []
+    level = (rc.severity.get(UNUSED_CODE) if rc is not None else None) or rule.severity
+    if source is None:
+        from schemas.source import SourceMap
+        source = SourceMap(data)
+    out = []
+    for di, d in enumerate(directives):
+        what = "ignore-file" if d.file_level else "ignore"
+        for ei, e in enumerate(d.entries):
+            if e.used:
+                continue
+            if not valid(e.selector):
+                msg = f"Suppression names an unknown rule or code {e.selector!r}"
+            elif d.file_level:
+                msg = f"Unused suppression: no {e.selector} diagnostic in this file"
+            else:
+                msg = f"Unused suppression: no {e.selector} diagnostic on this line or the next"
+            span = source.span(e.start, e.end)
+            out.append(Diagnostic(code=rule.code, rule=rule.name, severity=level, message=msg,
+                                  line=span.line, column=span.column, end_line=span.end_line,
+                                  end_column=span.end_column,
+                                  path=f"suppressions[{di}].{what}[{ei}]"))
+    return out

@@ -1,0 +1,3 @@
+"""MD9xx: linter meta rules (suppression hygiene). Their findings are computed by app.suppressions."""
+
+MODULES = ("unused_suppression",)
