@@ -1,0 +1,105 @@
+"""Shared helpers for the service tests (no tests here): corpus lookup, a real uvicorn server."""
+from __future__ import annotations
+
+import contextlib
+import os
+import socket
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import httpx
+
+REPO = Path(__file__).resolve().parents[1]
+CORPUS = Path(os.environ.get("MD5LINT_CORPUS", REPO.parent / "shared" / "corpus"))
+EXAMPLES = REPO / "examples"
+
+# A small valid mesh (one joint, one triangle), written here so the tests need no corpus.
+VALID_MESH = b"""MD5Version 10
+commandline ""
+
+numJoints 1
+numMeshes 1
+
+joints {
+\t"root"\t-1 ( 0 0 0 ) ( 0 0 0 )\t\t//
+}
+
+mesh {
+\tshader "models/test"
+
+\tnumverts 3
+\tvert 0 ( 0 0 ) 0 1
+\tvert 1 ( 1 0 ) 1 1
+\tvert 2 ( 0 1 ) 2 1
+
+\tnumtris 1
+\ttri 0 0 2 1
+
+\tnumweights 3
+\tweight 0 0 1 ( 0 0 0 )
+\tweight 1 0 1 ( 1 0 0 )
+\tweight 2 0 1 ( 0 1 0 )
+}
+"""
+
+# The same mesh with a weight pointing at a joint that does not exist.
+BROKEN_MESH = VALID_MESH.replace(b"weight 2 0 1", b"weight 2 7 1")
+
+
+def corpus_file(rel: str) -> Path | None:
+    p = CORPUS / rel
+    return p if p.is_file() else None
+
+
+def corpus_files() -> list[Path]:
+    if not CORPUS.is_dir():
+        return []
+    return sorted(p for p in CORPUS.rglob("*") if p.is_file() and p.suffix in
+                  (".md5mesh", ".md5anim", ".md5camera"))
+
+
+def free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+class Server:
+    """``python -m uvicorn app.main:app`` on a free loopback port, with extra environment."""
+
+    def __init__(self, env: dict[str, str] | None = None, ready_path: str = "/readyz"):
+        self.port = free_port()
+        self.url = f"http://127.0.0.1:{self.port}"
+        self.env = {**os.environ, "PYTHONPATH": str(REPO), **(env or {})}
+        self.ready_path = ready_path
+        self.proc: subprocess.Popen | None = None
+        self.log = b""
+
+    def __enter__(self) -> "Server":
+        self.proc = subprocess.Popen(
+            [sys.executable, "-m", "uvicorn", "app.main:app", "--host", "127.0.0.1",
+             "--port", str(self.port), "--log-level", "warning"],
+            cwd=REPO, env=self.env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
+        deadline = time.monotonic() + 60
+        while time.monotonic() < deadline:
+            if self.proc.poll() is not None:
+                raise RuntimeError(f"server exited: {self.proc.stdout.read().decode(errors='replace')}")
+            with contextlib.suppress(httpx.HTTPError):
+                if httpx.get(self.url + self.ready_path, timeout=2).status_code == 200:
+                    return self
+            time.sleep(0.2)
+        self.__exit__(None, None, None)
+        raise RuntimeError("server did not become ready in 60 s")
+
+    def __exit__(self, *exc) -> None:
+        if self.proc is None:
+            return
+        self.proc.terminate()
+        try:
+            out, _ = self.proc.communicate(timeout=20)
+        except subprocess.TimeoutExpired:
+            self.proc.kill()
+            out, _ = self.proc.communicate()
+        self.log = out or b""
