@@ -1,0 +1,37 @@
+"""Declared count versus records present: one shared check for every *-count-mismatch rule.
+
+Too few records is reported at the declared count (the value that disagrees with the file);
+too many at the first record past the count (where the engine fails, or stops reading).
+"""
+from __future__ import annotations
+
+from typing import Callable, Iterator
+
+import numpy as np
+
+from rules._shared.header import declared
+from rules.base import Finding
+from schemas.blocks import Scalar
+
+
+def count_mismatch(count: Scalar | None, count_path: str, offsets: np.ndarray, holder: str,
+                   noun: tuple[str, str], path_of: Callable[[int], str], *,
+                   extra_severity: str | None = None, extra_note: str = "") -> Iterator[Finding]:
+    """Findings for a declared ``count`` against the records at ``offsets``.
+
+    ``holder`` names where the records are ("the joints block", "mesh 0"), ``noun`` the record in
+    singular and plural, ``path_of(i)`` the path of record i. ``extra_severity`` downgrades
+    "too many" where the engine ignores the extras.
+    """
+    n = declared(count)
+    present = int(len(offsets))
+    if n is None or n < 0 or n == present:
+        return
+    name = count_path.rsplit(".", 1)[-1]
+    has = f"{holder} has {present} {noun[0] if present == 1 else noun[1]}"
+    if present < n:
+        yield Finding(f"{name} is {n} but {has} ({n - present} missing)",
+                      start=count.offset, end=count.end, path=count_path)
+    else:
+        yield Finding(f"{name} is {n} but {has} ({present - n} extra, from {noun[0]} {n} on){extra_note}",
+                      start=int(offsets[n]), path=path_of(n), severity=extra_severity)

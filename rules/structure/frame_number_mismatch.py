@@ -1,0 +1,112 @@
+"""A frame block's number is not its position (0, 1, 2 ...)
+
+What it does
+------------
+Reports the first `frame N` whose N differs from its 0-based position among the frame blocks the
+engine reads, with the number of misnumbered frames. (The engine stops at the first one.)
+
+Why it matters
+--------------
+The anim loader requires the number after `frame` to be the frame's position and fails with
+`Expected frame number %d` otherwise (engine-behaviour.md §3.2, checklist A21). Frames are
+numbered from 0.
+
+Example
+-------
+```md5anim
+MD5Version 10
+commandline ""
+
+numFrames 2
+numJoints 1
+frameRate 24
+numAnimatedComponents 1
+
+hierarchy {
+	"origin" -1 1 0
+}
+
+bounds {
+	( -1 -1 -1 ) ( 1 1 1 )
+	( -1 -1 -1 ) ( 1 1 1 )
+}
+
+baseframe {
+	( 0 0 0 ) ( 0 0 0 )
+}
+
+frame 0 {
+	0
+}
+
+frame 2 {
+	0.5
+}
+```
+
+Use instead
+-----------
+```md5anim
+MD5Version 10
+commandline ""
+
+numFrames 2
+numJoints 1
+frameRate 24
+numAnimatedComponents 1
+
+hierarchy {
+	"origin" -1 1 0
+}
+
+bounds {
+	( -1 -1 -1 ) ( 1 1 1 )
+	( -1 -1 -1 ) ( 1 1 1 )
+}
+
+baseframe {
+	( 0 0 0 ) ( 0 0 0 )
+}
+
+frame 0 {
+	0
+}
+
+frame 1 {
+	0.5
+}
+```
+"""
+from __future__ import annotations
+
+from typing import Iterator
+
+import numpy as np
+
+from rules._shared.header import body_readable, declared
+from rules.base import Finding, NoOptions, rule
+from rules.context import LintContext
+
+
+
+def engine_frames(doc) -> int:
+    """How many frame blocks the engine reads: numFrames when readable, never more than present."""
+    n = len(doc.frames)
+    nf = declared(doc.num_frames)
+    return min(n, nf) if nf is not None and nf >= 0 else n
+
+
+@rule(code="MD211", name="frame-number-mismatch", severity="error", targets=('md5anim',))
+def check(ctx: LintContext, options: NoOptions) -> Iterator[Finding]:
+    d = ctx.doc
+    if d.frames is None or not body_readable(ctx):
+        return
+    n = engine_frames(d)
+    fr = d.frames
+    bad = np.flatnonzero(np.isfinite(fr.numbers_float[:n]) & (fr.numbers[:n] != np.arange(n)))
+    if not bad.size:
+        return
+    i = int(bad[0])
+    more = f"; {bad.size} of {n} frames are misnumbered" if bad.size > 1 else ""
+    yield Finding(f"Frame block {i} is numbered {int(fr.numbers[i])} (expected {i}); the engine fails with "
+                  f"'Expected frame number {i}'{more}", start=int(fr.offsets[i]), token=1, path=f"frames[{i}].number")

@@ -1,0 +1,88 @@
+"""A mesh does not hold numtris tri records
+
+What it does
+------------
+Compares each mesh's `numtris` with its `tri` records. Too few records is reported at
+`numtris`, too many at the first extra `tri`.
+
+Why it matters
+--------------
+The mesh loader reads exactly numtris `tri` records and then expects the next keyword, so a
+difference stops the load, for example with `expected 'tri' but found ...` or
+`expected 'numweights' but found 'tri'`
+(engine-behaviour.md §1.6, checklist M15).
+
+Example
+-------
+```md5mesh
+MD5Version 10
+commandline ""
+
+numJoints 1
+numMeshes 1
+
+joints {
+	"origin" -1 ( 0 0 0 ) ( 0 0 0 )
+}
+
+mesh {
+	shader "models/box"
+	numverts 3
+	vert 0 ( 0 0 ) 0 1
+	vert 1 ( 1 0 ) 1 1
+	vert 2 ( 0 1 ) 2 1
+	numtris 2
+	tri 0 0 2 1
+	numweights 3
+	weight 0 0 1 ( 0 0 0 )
+	weight 1 0 1 ( 1 0 0 )
+	weight 2 0 1 ( 0 1 0 )
+}
+```
+
+Use instead
+-----------
+```md5mesh
+MD5Version 10
+commandline ""
+
+numJoints 1
+numMeshes 1
+
+joints {
+	"origin" -1 ( 0 0 0 ) ( 0 0 0 )
+}
+
+mesh {
+	shader "models/box"
+	numverts 3
+	vert 0 ( 0 0 ) 0 1
+	vert 1 ( 1 0 ) 1 1
+	vert 2 ( 0 1 ) 2 1
+	numtris 1
+	tri 0 0 2 1
+	numweights 3
+	weight 0 0 1 ( 0 0 0 )
+	weight 1 0 1 ( 1 0 0 )
+	weight 2 0 1 ( 0 1 0 )
+}
+```
+"""
+from __future__ import annotations
+
+from typing import Iterator
+
+from rules._shared.counts import count_mismatch
+from rules._shared.header import body_readable
+from rules.base import Finding, NoOptions, rule
+from rules.context import LintContext
+
+
+@rule(code="MD204", name="tri-count-mismatch", severity="error", targets=('md5mesh',))
+def check(ctx: LintContext, options: NoOptions) -> Iterator[Finding]:
+    if not body_readable(ctx):
+        return
+    for mesh in ctx.doc.meshes:
+        block = mesh.tris
+        yield from count_mismatch(mesh.num_tris, f"meshes[{mesh.index}].numtris", block.offsets,
+                                  f"mesh {mesh.index}", ("tri", "tris"), block.row_path)
