@@ -1,0 +1,1 @@
+"""Analyses shared by several rules (cached on the LintContext with ctx.shared)."""
