@@ -1,0 +1,329 @@
+"""The md5lint CLI as a real process: exit codes, formats, paths, stdin, selection, docs commands."""
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+REPO = Path(__file__).resolve().parent.parent
+
+MESH_OK = """MD5Version 10
+commandline ""
+
+numJoints 1
+numMeshes 1
+
+joints {
+\t"origin" -1 ( 0 0 0 ) ( 0 0 0 )
+}
+
+mesh {
+\tshader "models/box"
+\tnumverts 3
+\tvert 0 ( 0 0 ) 0 1
+\tvert 1 ( 1 0 ) 1 1
+\tvert 2 ( 0 1 ) 2 1
+\tnumtris 1
+\ttri 0 0 1 2
+\tnumweights 3
+\tweight 0 0 1 ( 0 0 0 )
+\tweight 1 0 1 ( 1 0 0 )
+\tweight 2 0 1 ( 0 1 0 )
+}
+"""
+# weight 1 points at joint 5 of a 1-joint skeleton: weight-joint-out-of-range (error)
+MESH_BAD = MESH_OK.replace("weight 1 0 1 ( 1 0 0 )", "weight 1 5 1 ( 1 0 0 )")
+BAD_LINE = MESH_OK.splitlines().index("\tweight 1 0 1 ( 1 0 0 )") + 1
+# a degenerate triangle only (info)
+MESH_INFO = MESH_OK.replace("tri 0 0 1 2", "tri 0 0 0 2")
+
+ANIM_OK = """MD5Version 10
+commandline ""
+
+numFrames 2
+numJoints 1
+frameRate 24
+numAnimatedComponents 3
+
+hierarchy {
+\t"origin" -1 7 0
+}
+
+bounds {
+\t( -1 -1 -1 ) ( 1 1 1 )
+\t( -1 -1 -1 ) ( 1 1 1 )
+}
+
+baseframe {
+\t( 0 0 0 ) ( 0 0 0 )
+}
+
+frame 0 {
+\t0 0 0
+}
+
+frame 1 {
+\t0 0 1
+}
+"""
+
+
+def run(*args, cwd=None, stdin=None, env=None):
+    e = dict(os.environ)
+    e["PYTHONPATH"] = str(REPO) + os.pathsep + e.get("PYTHONPATH", "")
+    e.pop("GITHUB_ACTIONS", None)
+    if env:
+        e.update(env)
+    return subprocess.run([sys.executable, "-m", "app.cli", *args], cwd=cwd, input=stdin,
+                          capture_output=True, text=True, env=e, timeout=300)
+
+
+def write(folder: Path, name: str, text: str) -> Path:
+    p = folder / name
+    p.parent.mkdir(parents=True, exist_ok=True)
+    p.write_text(text)
+    return p
+
+
+def test_clean_file_exits_0(tmp_path):
+    write(tmp_path, "box.md5mesh", MESH_OK)
+    r = run("check", "box.md5mesh", cwd=tmp_path)
+    assert r.returncode == 0, r.stderr
+    assert "All checks passed" in r.stdout
+
+
+def test_error_exits_1_with_ruff_style_line_and_caret(tmp_path):
+    write(tmp_path, "box.md5mesh", MESH_BAD)
+    r = run("check", "box.md5mesh", cwd=tmp_path)
+    assert r.returncode == 1, r.stderr
+    lines = r.stdout.splitlines()
+    head = next(i for i, s in enumerate(lines) if "[weight-joint-out-of-range]" in s)
+    assert lines[head].startswith(f"box.md5mesh:{BAD_LINE}:")
+    assert " error: " in lines[head] and " MD" in lines[head]
+    col = int(lines[head].split(":")[2])
+    assert "weight 1 5 1" in lines[head + 1]
+    src, caret = lines[head + 1], lines[head + 2]
+    bar = src.index("| ") + 2
+    assert caret.index("^") - bar == col - 1      # the caret sits under the column (tabs kept)
+    assert lines[-1].startswith("Found 1 error")
+
+
+def test_concise_is_one_line_per_finding(tmp_path):
+    write(tmp_path, "box.md5mesh", MESH_BAD)
+    r = run("check", "--format", "concise", "box.md5mesh", cwd=tmp_path)
+    assert r.returncode == 1
+    out = r.stdout.strip().splitlines()
+    assert len(out) == 2 and out[0].startswith(f"box.md5mesh:{BAD_LINE}:")
+    assert out[0].endswith("[weight-joint-out-of-range]")
+
+
+@pytest.mark.parametrize("fail_on,code", [("error", 0), ("warning", 0), ("info", 1), ("never", 0)])
+def test_fail_on_threshold(tmp_path, fail_on, code):
+    write(tmp_path, "tri.md5mesh", MESH_INFO)
+    r = run("check", "--fail-on", fail_on, "tri.md5mesh", cwd=tmp_path)
+    assert r.returncode == code, r.stdout + r.stderr
+    assert "degenerate-triangle" in r.stdout
+
+
+def test_fail_on_never_still_reports_errors(tmp_path):
+    write(tmp_path, "box.md5mesh", MESH_BAD)
+    r = run("check", "--fail-on", "never", "box.md5mesh", cwd=tmp_path)
+    assert r.returncode == 0 and "weight-joint-out-of-range" in r.stdout
+
+
+def test_json_is_the_report_contract(tmp_path):
+    write(tmp_path, "box.md5mesh", MESH_BAD)
+    write(tmp_path, "a.md5anim", ANIM_OK)
+    r = run("check", "--format", "json", ".", cwd=tmp_path)
+    assert r.returncode == 1
+    rep = json.loads(r.stdout)
+    assert set(rep) == {"tool", "files", "summary"}
+    assert rep["tool"]["name"] == "md5lint" and rep["tool"]["version"]
+    assert set(rep["summary"]) >= {"files", "errors", "warnings", "infos"}
+    assert rep["summary"]["files"] == 2 and rep["summary"]["errors"] >= 1
+    kinds = {f["path"]: f["kind"] for f in rep["files"]}
+    assert kinds == {"a.md5anim": "md5anim", "box.md5mesh": "md5mesh"}
+    diag = next(d for f in rep["files"] for d in f["diagnostics"] if d["rule"] == "weight-joint-out-of-range")
+    assert set(diag) == {"code", "rule", "severity", "message", "line", "column", "end_line",
+                         "end_column", "path"}
+    assert diag["line"] == BAD_LINE and diag["severity"] == "error"
+    assert diag["path"].startswith("meshes[0].weights[1]")
+    from schemas.report import Report
+    Report.model_validate(rep)
+
+
+def test_json_lines(tmp_path):
+    write(tmp_path, "box.md5mesh", MESH_BAD)
+    r = run("check", "--format", "json-lines", "box.md5mesh", cwd=tmp_path)
+    rows = [json.loads(s) for s in r.stdout.splitlines()]
+    assert rows and all(row["file"] == "box.md5mesh" and "code" in row for row in rows)
+
+
+def test_folder_recursion_and_sniffing(tmp_path):
+    write(tmp_path, "models/a/box.md5mesh", MESH_OK)
+    write(tmp_path, "models/b/walk.md5anim", ANIM_OK)
+    write(tmp_path, "models/b/notes.txt", "not a model")
+    write(tmp_path, "models/.git/x.md5mesh", MESH_BAD)   # VCS folders are skipped
+    write(tmp_path, "odd.mesh_export", MESH_BAD)          # another extension: sniffed when named
+    r = run("check", "--format", "json", "models", cwd=tmp_path)
+    paths = [f["path"] for f in json.loads(r.stdout)["files"]]
+    assert paths == [os.path.join("models", "a", "box.md5mesh"), os.path.join("models", "b", "walk.md5anim")]
+    assert r.returncode == 0
+    r = run("check", "--format", "json", "odd.mesh_export", cwd=tmp_path)
+    rep = json.loads(r.stdout)
+    assert rep["files"][0]["kind"] == "md5mesh" and r.returncode == 1
+
+
+def test_stdin_with_filename(tmp_path):
+    r = run("check", "--format", "json", "--stdin-filename", "models/box.md5mesh", "-",
+            cwd=tmp_path, stdin=MESH_BAD)
+    assert r.returncode == 1, r.stderr
+    f = json.loads(r.stdout)["files"][0]
+    assert f["path"] == "models/box.md5mesh" and f["kind"] == "md5mesh"
+    r = run("check", "--stdin-filename", "box.md5mesh", "-", cwd=tmp_path, stdin=MESH_BAD)
+    assert "weight 1 5 1" in r.stdout     # the text excerpt comes from the stdin bytes
+
+
+def test_camera_and_unknown_files_are_reported_not_crashed_on(tmp_path):
+    write(tmp_path, "x.md5camera", "garbage\n")
+    write(tmp_path, "y.bin", "\x00\x01 nothing md5 here")
+    r = run("check", "--format", "json", "x.md5camera", "y.bin", cwd=tmp_path)
+    assert r.returncode in (0, 1), r.stderr
+    kinds = [f["kind"] for f in json.loads(r.stdout)["files"]]
+    assert kinds[0] == "md5camera" and kinds[1] == "unknown"
+
+
+def test_missing_path_is_usage_error(tmp_path):
+    r = run("check", "nope.md5mesh", cwd=tmp_path)
+    assert r.returncode == 2 and "no such file" in r.stderr
+
+
+@pytest.mark.parametrize("flag", ["--select", "--ignore", "--extend-select"])
+def test_unknown_selector_is_usage_error(tmp_path, flag):
+    write(tmp_path, "box.md5mesh", MESH_OK)
+    r = run("check", flag, "no-such-rule", "box.md5mesh", cwd=tmp_path)
+    assert r.returncode == 2 and "no-such-rule" in r.stderr
+
+
+@pytest.mark.parametrize("sel", ["weight-joint-out-of-range", "MD4", "MD"])
+def test_ignore_by_name_prefix_or_code(tmp_path, sel):
+    write(tmp_path, "box.md5mesh", MESH_BAD)
+    r = run("check", "--ignore", sel, "--format", "json", "box.md5mesh", cwd=tmp_path)
+    rules = {d["rule"] for f in json.loads(r.stdout)["files"] for d in f["diagnostics"]}
+    assert "weight-joint-out-of-range" not in rules
+    assert r.returncode == 0
+
+
+def test_select_only_listed(tmp_path):
+    write(tmp_path, "box.md5mesh", MESH_BAD.replace("tri 0 0 1 2", "tri 0 0 0 2"))
+    r = run("check", "--select", "degenerate-triangle", "--format", "json", "box.md5mesh", cwd=tmp_path)
+    rules = {d["rule"] for f in json.loads(r.stdout)["files"] for d in f["diagnostics"]}
+    assert rules == {"degenerate-triangle"} and r.returncode == 0
+
+
+def test_severity_override_flag(tmp_path):
+    write(tmp_path, "tri.md5mesh", MESH_INFO)
+    r = run("check", "--severity", "degenerate-triangle=error", "tri.md5mesh", cwd=tmp_path)
+    assert r.returncode == 1 and "error: " in r.stdout
+
+
+def test_output_writes_extra_files_alongside_console(tmp_path):
+    write(tmp_path, "box.md5mesh", MESH_BAD)
+    r = run("check", "--output", "sarif:out/md5lint.sarif", "--output", "json:out/r.json",
+            "box.md5mesh", cwd=tmp_path)
+    assert r.returncode == 1
+    assert "[weight-joint-out-of-range]" in r.stdout
+    sarif = json.loads((tmp_path / "out/md5lint.sarif").read_text())
+    assert sarif["version"] == "2.1.0" and sarif["runs"][0]["results"]
+    assert json.loads((tmp_path / "out/r.json").read_text())["summary"]["errors"] >= 1
+    bad = run("check", "--output", "sarif", "box.md5mesh", cwd=tmp_path)
+    assert bad.returncode == 2 and "FORMAT:PATH" in bad.stderr
+
+
+def test_statistics(tmp_path):
+    write(tmp_path, "a.md5mesh", MESH_BAD)
+    write(tmp_path, "b.md5mesh", MESH_BAD)
+    r = run("check", "--statistics", ".", cwd=tmp_path)
+    line = next(s for s in r.stdout.splitlines() if "weight-joint-out-of-range" in s)
+    assert line.split()[0] == "2" and "in 2 files" in line
+    r = run("check", "--statistics", "--format", "json", ".", cwd=tmp_path)
+    row = next(x for x in json.loads(r.stdout) if x["rule"] == "weight-joint-out-of-range")
+    assert row["count"] == 2 and row["files"] == 2
+
+
+def test_explicit_mesh_pairing_runs(tmp_path):
+    write(tmp_path, "m/box.md5mesh", MESH_OK)
+    write(tmp_path, "a/walk.md5anim", ANIM_OK)
+    r = run("check", "--format", "json", "--mesh", "m/box.md5mesh", "a/walk.md5anim", cwd=tmp_path)
+    assert r.returncode in (0, 1), r.stderr
+    files = json.loads(r.stdout)["files"]
+    assert [f["path"] for f in files] == ["m/box.md5mesh", "a/walk.md5anim"]
+    r = run("check", "--mesh", "m/missing.md5mesh", "a/walk.md5anim", cwd=tmp_path)
+    assert r.returncode == 2
+
+
+def test_internal_error_exits_2_never_0(tmp_path):
+    p = write(tmp_path, "box.md5mesh", MESH_OK)
+    code = ("import sys, app.service as s\n"
+            "def boom(*a, **k): raise RuntimeError('kaboom')\n"
+            "s.check_files = boom\n"
+            "from app.cli import main\n"
+            f"sys.exit(main(['check', {str(p)!r}]))\n")
+    e = dict(os.environ, PYTHONPATH=str(REPO))
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=e, timeout=120)
+    assert r.returncode == 2
+    assert "internal error" in r.stderr and "kaboom" in r.stderr
+
+
+def test_usage_errors_exit_2():
+    assert run("check", "--format", "nope").returncode == 2
+    assert run("bogus-command").returncode == 2
+    assert run().returncode == 2
+    assert run("check", "--jobs", "0", ".").returncode == 2
+
+
+def test_rules_listing_formats():
+    r = run("rules")
+    assert r.returncode == 0 and "MD901" in r.stdout and "weight-joint-out-of-range" in r.stdout
+    rows = json.loads(run("rules", "--format", "json").stdout)
+    one = next(x for x in rows if x["name"] == "unused-suppression")
+    assert one["code"] == "MD901" and one["severity"] == "info" and one["summary"]
+    md = run("rules", "--format", "markdown").stdout
+    assert md.startswith("| Code | Name | Severity")
+
+
+@pytest.mark.parametrize("name", ["unused-suppression", "MD901", "md901"])
+def test_rule_docs(name):
+    r = run("rule", name)
+    assert r.returncode == 0
+    assert r.stdout.startswith("MD901 unused-suppression") and "What it does" in r.stdout
+
+
+def test_unknown_rule_docs_exit_2():
+    r = run("rule", "unused-supression")
+    assert r.returncode == 2 and "did you mean" in r.stderr
+
+
+def test_import_is_light_and_check_path_avoids_server_deps(tmp_path):
+    p = write(tmp_path, "box.md5mesh", MESH_OK)
+    code = ("import sys\nimport app.cli\n"
+            "heavy = ('fastapi', 'uvicorn', 'jsonschema', 'starlette', 'httpx')\n"
+            "print(sorted(m for m in (*heavy, 'pydantic', 'numpy') if m in sys.modules))\n"
+            f"rc = app.cli.main(['check', '--format', 'json', {str(p)!r}])\n"
+            "print(sorted(m for m in heavy if m in sys.modules), rc, file=sys.stderr)\n")
+    e = dict(os.environ, PYTHONPATH=str(REPO))
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=e, timeout=120)
+    assert r.stdout.splitlines()[0] == "[]"
+    assert r.stderr.strip().splitlines()[-1] == "[] 0"
+
+
+def test_console_script_installed():
+    exe = Path(sys.executable).parent / "md5lint"
+    if not exe.exists():
+        pytest.skip("md5lint console script not installed in this environment")
+    r = subprocess.run([str(exe), "rules"], capture_output=True, text=True, timeout=120)
+    assert r.returncode == 0 and "MD901" in r.stdout
