@@ -49,8 +49,12 @@ def write(path: Path, file_reports) -> int:
     root = path.absolute().parent
     counts = keys_of(file_reports, root)
     entries = [{"file": f, "rule": r, "path": p, "count": n} for (f, r, p), n in sorted(counts.items())]
-    path.write_text(json.dumps({FORMAT_KEY: VERSION, "entries": entries}, indent=1) + "\n",
-                    encoding="utf-8")
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.write_text(json.dumps({FORMAT_KEY: VERSION, "entries": entries}, indent=1) + "\n",
+                        encoding="utf-8")
+    except OSError as e:
+        raise BaselineError(f"cannot write baseline {path}: {e}") from None
     return sum(counts.values())
 
 

@@ -246,7 +246,10 @@ def cmd_check(args) -> int:
 
     if args.write_baseline:
         from app import baseline as bl
-        n = bl.write(Path(args.write_baseline), reports)
+        try:
+            n = bl.write(Path(args.write_baseline), reports)
+        except bl.BaselineError as e:
+            raise UsageError(str(e)) from None
         print(f"md5lint: wrote {n:,} findings to baseline {args.write_baseline}", file=sys.stderr)
     if baseline is not None:
         for fr in reports:
