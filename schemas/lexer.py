@@ -58,6 +58,9 @@ class Tok:
 
 def _number(text: str):
     """(value, is_float, bad-reason) for a number token as the engine reads it."""
+    if text[:2] in ("0x", "0X"):
+        core = text.rstrip("lLuU")
+        return (int(core[2:], 16) if len(core) > 2 else 0), False, None
     core = text.rstrip("fFlLuU")
     low = core.lower()
     if low.startswith("0x"):

@@ -8,7 +8,7 @@ from schemas.document import AnimDocument
 from schemas.lexer import NAME, NUM, PUNCT, STR
 from schemas.reader import fast
 from schemas.reader.base import FAST_CHUNK, FAST_MIN_BYTES, FAST_SPLIT_MIN, L_CLOSE, L_NAME, L_NUM, L_OPEN, Reader
-from schemas.reader.header import finish, read_header
+from schemas.reader.header import check_int_fields, finish, read_header
 from schemas.source import SourceMap
 
 KNOWN = {"MD5Version", "commandline", "numFrames", "numJoints", "frameRate", "numAnimatedComponents",
@@ -45,8 +45,10 @@ def _block(r: Reader, kw: str, layout, cls, names: list[str] | None = None):
         end = r.close_block(kw, KNOWN)
     else:
         vals, offs, end = np.zeros((0, len(cls.FIELDS))), np.zeros(0, np.int64), start
-    extra = {"names": (names or [])[: len(offs)]} if names is not None else {}
-    return cls(path=kw, values=vals, offsets=offs, start=start, end=end, **extra)
+    extra = {"names": ((names or []) + [""] * len(offs))[: len(offs)]} if names is not None else {}
+    block = cls(path=kw, values=vals, offsets=offs, start=start, end=end, **extra)
+    check_int_fields(r, block)
+    return block
 
 
 def _frames(r: Reader) -> FrameBlock:

@@ -37,7 +37,8 @@ _PUNCT_BLANK = bytes.maketrans(b"(){}", b"    ")
 def token_starts(arr: np.ndarray) -> np.ndarray:
     """Start index of every run of bytes > 0x20."""
     ns = arr > 32
-    st = np.flatnonzero(ns[1:] > ns[:-1]) + 1
+    st = np.flatnonzero(ns[1:] > ns[:-1])
+    st += 1
     if arr.size and ns[0]:
         st = np.concatenate(([0], st))
     return st
@@ -55,28 +56,27 @@ def _numbers(blanked: bytes, expected: int) -> np.ndarray | None:
     return nums
 
 
-def _leading_zero(arr: np.ndarray, st: np.ndarray, cls: np.ndarray) -> bool:
-    """True when some number token starts with 0 followed by a digit/x/b (octal/hex: slow path)."""
-    nst = st[cls == NUM]
-    if nst.size == 0:
+_NOT_PUNCT = bytes(c for c in range(256) if c not in b"(){}")
+_LZ = bytearray(b" " * 256)
+for _c in b"123456789":
+    _LZ[_c] = ord("1")
+_LZ[ord("0")] = ord("0")
+_LZ[ord(".")] = ord(".")
+_LZ = bytes(_LZ)
+
+
+def _leading_zero(region: bytes) -> bool:
+    """True when some number starts with 0 followed by a digit (octal to the engine: slow path)."""
+    if b"0" not in region:
         return False
-    idx = np.minimum(nst + 1, arr.size - 1)
-    first = arr[nst]
-    second = arr[idx]
-    neg = first == ord("-")
-    if neg.any():  # look one further for '-0x'
-        first = np.where(neg, second, first)
-        second = np.where(neg, arr[np.minimum(nst + 2, arr.size - 1)], second)
-    zero = first == ord("0")
-    if not zero.any():
-        return False
-    s = second[zero]
-    return bool((((s >= 48) & (s <= 57)) | (s == ord("x")) | (s == ord("X")) | (s == ord("b")) | (s == ord("B"))).any())
+    z = region.translate(_LZ)
+    return b" 00" in z or b" 01" in z or z.startswith((b"00", b"01"))
 
 
 def _exact_tokens(region: bytes, arr: np.ndarray, st: np.ndarray, cls: np.ndarray,
                   keyword: bytes | None) -> bool:
     """Keyword and punctuation tokens stand alone, and no such byte hides inside another token."""
+    punct = region.translate(None, _NOT_PUNCT)
     for c, ln, byte in ((KW, len(keyword or b"x"), keyword), (OPEN, 1, b"("), (CLOSE, 1, b")"),
                         (LBRACE, 1, b"{"), (RBRACE, 1, b"}")):
         pos = st[cls == c]
@@ -84,7 +84,7 @@ def _exact_tokens(region: bytes, arr: np.ndarray, st: np.ndarray, cls: np.ndarra
             if pos.size:
                 return False
             continue
-        if region.count(byte) != pos.size:
+        if (punct.count(byte) if ln == 1 else region.count(byte)) != pos.size:
             return False
         if pos.size:
             after = pos + ln
@@ -118,7 +118,7 @@ def _classify(region: bytes, blanked: bytes, keyword: bytes | None):
     if lut is None:
         lut = _LUTS[keyword] = _lut(keyword)
     cls = lut[arr[st]]
-    if not _exact_tokens(region, arr, st, cls, keyword) or _leading_zero(arr, st, cls):
+    if not _exact_tokens(region, arr, st, cls, keyword) or _leading_zero(region):
         return None
     return arr, st, cls
 

@@ -83,5 +83,23 @@ def finish(r: Reader, doc, body_read: bool = True):
             break
     for rule, msg, s, e in r.lx.issues:
         r.issue(rule, msg, s, e, "")
+    if any(i.rule == "unterminated-comment" for i in r.issues):
+        # the comment ate the rest of the file: the end-of-file diagnostic is its consequence
+        r.issues = [i for i in r.issues if i.rule != "unexpected-eof"]
     doc.issues = r.issues
+
+
+def check_int_fields(r: Reader, block) -> None:
+    """A negative non-integer where the engine expects an integer is a load error (ParseInt takes
+    the '-' path and fails with 'expected integer'); positive ones are truncated (a rule warns)."""
+    import numpy as np
+
+    for f in block.INT_FIELDS:
+        v = block.col(f)
+        bad = np.flatnonzero((v < 0) & (v != np.trunc(v)))
+        for i in bad[:1000]:
+            from schemas.lexer import locate_token
+            s, e = locate_token(r.data, int(block.offsets[i]), block.TOKENS[f])
+            r.issue("invalid-number", f"{v[i]:g} is a negative non-integer where the engine expects an integer "
+                    "(it fails with 'expected integer')", s, e, block.row_path(int(i), f))
 

@@ -7,7 +7,7 @@ from schemas.blocks import JointBlock, TriBlock, VertBlock, WeightBlock
 from schemas.document import Mesh, MeshDocument
 from schemas.lexer import NAME, PUNCT, STR
 from schemas.reader.base import L_CLOSE, L_KW, L_NAME, L_NUM, L_OPEN, Reader
-from schemas.reader.header import finish, read_header
+from schemas.reader.header import check_int_fields, finish, read_header
 from schemas.source import SourceMap
 
 KNOWN = {"MD5Version", "commandline", "numJoints", "numMeshes", "joints", "mesh"}
@@ -56,7 +56,9 @@ def _joints(r: Reader) -> JointBlock:
         end = r.close_block("joints", KNOWN)
     else:
         vals, offs, end = np.zeros((0, 7)), np.zeros(0, np.int64), start
-    return JointBlock(path="joints", values=vals, offsets=offs, names=names[: len(offs)], start=start, end=end)
+    block = JointBlock(path="joints", values=vals, offsets=offs, names=(names + [""] * len(offs))[: len(offs)], start=start, end=end)
+    check_int_fields(r, block)
+    return block
 
 
 def _mesh(r: Reader, index: int) -> Mesh:
@@ -87,6 +89,8 @@ def _mesh(r: Reader, index: int) -> Mesh:
     vals, offs = r.read_rows(WEIGHT, "weight", (b"}",), f"{path}.weights")
     weights = WeightBlock(path=f"{path}.weights", values=vals, offsets=offs)
     end = r.close_block(path, mesh_kw)
+    for b in (verts, tris, weights):
+        check_int_fields(r, b)
     return Mesh(index=index, offset=start, end=end, name=name, shader=shader, num_verts=num_verts,
                 num_tris=num_tris, num_weights=num_weights, verts=verts, tris=tris, weights=weights)
 
