@@ -1,0 +1,79 @@
+"""SARIF 2.1.0 output validates against the official OASIS schema and carries what GitHub needs."""
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+
+from test_cli import MESH_BAD, MESH_OK, run, write
+
+SCHEMA = Path(__file__).parent / "data" / "sarif-schema-2.1.0.json"
+
+
+@pytest.fixture(scope="module")
+def validator():
+    jsonschema = pytest.importorskip("jsonschema")
+    schema = json.loads(SCHEMA.read_text())
+    return jsonschema.Draft4Validator(schema, format_checker=jsonschema.FormatChecker())
+
+
+def sarif_of(tmp_path, *names):
+    r = run("check", "--format", "sarif", *names, cwd=tmp_path)
+    assert r.returncode in (0, 1), r.stderr
+    return json.loads(r.stdout), r.returncode
+
+
+def test_broken_file_sarif_is_schema_valid(tmp_path, validator):
+    write(tmp_path, "models/box.md5mesh", MESH_BAD)
+    doc, code = sarif_of(tmp_path, "models")
+    assert code == 1
+    errors = sorted(validator.iter_errors(doc), key=str)
+    assert not errors, [e.message for e in errors[:5]]
+    assert doc["version"] == "2.1.0" and doc["$schema"]
+    run_ = doc["runs"][0]
+    res = next(r for r in run_["results"] if r["properties"]["rule"] == "weight-joint-out-of-range")
+    assert res["level"] == "error" and res["message"]["text"]
+    rules = run_["tool"]["driver"]["rules"]
+    assert rules[res["ruleIndex"]]["id"] == res["ruleId"]
+    loc = res["locations"][0]["physicalLocation"]
+    assert loc["artifactLocation"]["uri"] == "models/box.md5mesh"
+    assert loc["artifactLocation"]["uriBaseId"] == "%SRCROOT%"
+    region = loc["region"]
+    assert region["startLine"] >= 1 and region["startColumn"] >= 1
+    assert region["endLine"] >= region["startLine"] and region["endColumn"] > region["startColumn"] - 1
+    assert res["locations"][0]["logicalLocations"][0]["fullyQualifiedName"].startswith("meshes[0]")
+
+
+def test_rules_carry_descriptions_help_and_uri(tmp_path, validator):
+    write(tmp_path, "ok.md5mesh", MESH_OK)
+    doc, code = sarif_of(tmp_path, "ok.md5mesh")
+    assert code == 0 and not list(validator.iter_errors(doc))
+    driver = doc["runs"][0]["tool"]["driver"]
+    assert driver["name"] == "md5lint" and driver["semanticVersion"]
+    from rules import registry
+    assert [r["id"] for r in driver["rules"]] == [r.code for r in registry.all_rules()]
+    for r in driver["rules"]:
+        assert r["shortDescription"]["text"] and r["fullDescription"]["text"]
+        assert r["help"]["text"] and r["help"]["markdown"]
+        assert r["helpUri"].startswith("https://") and r["defaultConfiguration"]["level"] in \
+            ("error", "warning", "note")
+    assert doc["runs"][0]["results"] == []
+
+
+def test_levels_map_info_to_note(tmp_path, validator):
+    write(tmp_path, "tri.md5mesh", MESH_OK.replace("tri 0 0 1 2", "tri 0 0 0 2"))
+    doc, _ = sarif_of(tmp_path, "tri.md5mesh")
+    assert not list(validator.iter_errors(doc))
+    assert {r["level"] for r in doc["runs"][0]["results"]} == {"note"}
+
+
+def test_stdin_and_absolute_paths_are_valid_uris(tmp_path, validator):
+    p = write(tmp_path, "box.md5mesh", MESH_BAD)
+    elsewhere = tmp_path / "elsewhere"
+    elsewhere.mkdir()
+    r = run("check", "--format", "sarif", str(p), cwd=elsewhere)
+    doc = json.loads(r.stdout)
+    assert not list(validator.iter_errors(doc))
+    uri = doc["runs"][0]["results"][0]["locations"][0]["physicalLocation"]["artifactLocation"]["uri"]
+    assert uri.startswith("file:///")
