@@ -1,0 +1,9 @@
+- id: md5lint
+  name: md5lint (id Tech 4 MD5 models)
+  description: Validate and lint .md5mesh, .md5anim and .md5camera files.
+  entry: md5lint check
+  language: python
+  files: \.md5(mesh|anim|camera)$
+  # one invocation sees a mesh and its anims together (pair rules); md5lint parallelises itself
+  require_serial: true
+  minimum_pre_commit_version: "3.0.0"
