@@ -34,4 +34,5 @@ def count_mismatch(count: Scalar | None, count_path: str, offsets: np.ndarray, h
                       start=count.offset, end=count.end, path=count_path)
     else:
         yield Finding(f"{name} is {n} but {has} ({present - n} extra, from {noun[0]} {n} on){extra_note}",
-                      start=int(offsets[n]), path=path_of(n), severity=extra_severity)
+                      start=int(offsets[n]), token=0, path=path_of(n),
+                      severity=extra_severity)

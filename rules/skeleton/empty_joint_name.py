@@ -74,7 +74,6 @@ from __future__ import annotations
 
 from typing import Iterator
 
-from rules._shared.skeleton import joint_label, sentence
 from rules.base import Finding, NoOptions, rule
 from rules.context import LintContext
 
@@ -86,5 +85,5 @@ def check(ctx: LintContext, options: NoOptions) -> Iterator[Finding]:
         return
     for i, name in enumerate(names):
         if name == "":
-            yield Finding(f"{sentence(joint_label(names, i))[:-3]} has an empty name", start=int(block.offsets[i]),
+            yield Finding(f"Joint {i} has an empty name", start=int(block.offsets[i]),
                           token=block.TOKENS["name"], path=block.row_path(i, "name"))

@@ -75,6 +75,7 @@ from typing import Iterator
 import numpy as np
 
 from rules._shared.header import body_readable, declared, shown
+from rules._shared.text import plural
 from rules.base import Finding, NoOptions, rule
 from rules.context import LintContext
 
@@ -100,9 +101,9 @@ def check(ctx: LintContext, options: NoOptions) -> Iterator[Finding]:
     if not bad.size:
         return
     if n > 1 and bad.size == n and (counts == counts[0]).all():
-        yield Finding(f"Every frame holds {int(counts[0])} values but numAnimatedComponents is {shown(s)}",
+        yield Finding(f"Every frame holds {plural(int(counts[0]), 'value')} but numAnimatedComponents is {shown(s)}",
                       start=s.offset, end=s.end, path="numAnimatedComponents")
         return
     for f in bad.tolist():
-        yield Finding(f"Frame {f} holds {int(counts[f])} values but numAnimatedComponents is {nac}",
+        yield Finding(f"Frame {f} holds {plural(int(counts[f]), 'value')} but numAnimatedComponents is {nac}",
                       start=int(d.frames.offsets[f]), path=f"frames[{f}]")

@@ -99,7 +99,7 @@ def _row_blocks(doc):
 
 
 def _fmt(v: float) -> str:
-    return f"{v:g}"
+    return repr(float(v))
 
 
 @rule(code="MD006", name="non-integer-value", severity="warning", targets=("md5mesh", "md5anim", "md5camera"))
@@ -113,7 +113,8 @@ def check(ctx: LintContext, options: NoOptions) -> Iterator[Finding]:
 
     for path, s in int_scalars(doc):
         if s.is_float and is_number(s) and not reported(s.offset, s.end):
-            yield Finding(f"{path.rsplit('.', 1)[-1]} is the float {_fmt(s.value)} but the engine reads an "
+            text = doc.source.data[s.offset:s.end].decode("latin-1")
+            yield Finding(f"{path.rsplit('.', 1)[-1]} is written as the float {text} but the engine reads an "
                           f"integer (it uses {int(s.value)})", start=s.offset, end=s.end, path=path)
     for block, label in _row_blocks(doc):
         if not len(block) or not block.INT_FIELDS:
