@@ -62,7 +62,7 @@ def plain_section(r, title: str) -> str:
 
 def _md_sections(r, level: int) -> str:
     h = "#" * level
-    return _HEADING.sub(lambda m: f"{h} {m.group('title').strip()}", (r.doc or "").strip())
+    return _HEADING.sub(lambda m: f"{h} {m.group('title').strip()}\n", (r.doc or "").strip())
 
 
 def options_rows(r) -> list[dict]:
@@ -103,7 +103,7 @@ def rule_markdown(r, heading_level: int = 2) -> str:
         parts += [f"{h}# Options", ""]
     if rows:
         parts += ["| option | default | description |", "|---|---|---|"]
-        parts += [f"| `{o['name']}` | `{_toml_value(o['default'])}` | {o['description']} |" for o in rows]
+        parts += [f"| `{o['name']}` | `{_toml_value(o['default'])}` | {_esc(o['description'])} |" for o in rows]
         parts += ["", "```toml", f"[tool.md5lint.rules.{r.name}]"]
         parts += [f"{o['name']} = {_toml_value(o['default'])}" for o in rows]
         parts += ["```", ""]
