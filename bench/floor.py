@@ -19,8 +19,11 @@ comments inside the bulk record sections, records in the canonical layout.
 It is a lower bound for md5lint's reader, not a reader.
 
 Methods (see bench/README.md for timings; the default is the fastest):
-  fromstring  per-section slicing, bytes.replace of the record keyword,
-              bytes.translate deleting the brackets, np.fromstring(sep=" ")
+  fromstring  per-section slicing, bytes.replace of the record keyword by
+              spaces, bytes.translate of the brackets to spaces (same-length
+              copies), np.fromstring(sep=" "); tris parsed as int64
+  fromstring-del  as fromstring but deleting keyword/brackets and parsing
+              every section as float64 (the textbook version)
   loadtxt     per-section slicing, np.loadtxt(usecols=...) on the raw lines
   split       per-section slicing, cleaning as fromstring, then
               np.array(list(map(float, s.split())))
@@ -51,17 +54,59 @@ def _clean(sec: bytes, kw: bytes | None, brackets: bytes) -> bytes:
     return sec.translate(None, brackets)
 
 
-def parse_fromstring(sec, kw, brackets, ncols):
+_BLANK = {b"": bytes(range(256))}
+
+
+def _blank(sec: bytes, kw: bytes | None, brackets: bytes) -> bytes:
+    """Like _clean, but overwrites with spaces (same length: faster copies)."""
+    if kw is not None:
+        sec = sec.replace(kw, b" " * len(kw))
+    tab = _BLANK.get(brackets)
+    if tab is None:
+        tab = _BLANK[brackets] = bytes.maketrans(brackets, b" " * len(brackets))
+    return sec.translate(tab) if brackets else sec
+
+
+def parse_fromstring(sec, kw, brackets, ncols, dtype=np.float64):
+    a = np.fromstring(_blank(sec, kw, brackets), dtype=dtype, sep=" ")
+    return a.reshape(-1, ncols)
+
+
+def parse_fromstring_del(sec, kw, brackets, ncols, dtype=np.float64):
+    # naive variant: delete instead of blanking, and always float64
     a = np.fromstring(_clean(sec, kw, brackets), dtype=np.float64, sep=" ")
     return a.reshape(-1, ncols)
 
 
-def parse_split(sec, kw, brackets, ncols):
+def parse_fromstring_chunked(sec, kw, brackets, ncols, dtype=np.float64, size=1 << 18):
+    # as fromstring, but replace/translate/parse in ~256 KiB line-aligned chunks
+    # (cache-sized copies instead of section-sized ones)
+    out = []
+    lo, n = 0, len(sec)
+    while lo < n:
+        hi = sec.find(b"\n", lo + size)
+        hi = n if hi < 0 else hi
+        out.append(np.fromstring(_blank(sec[lo:hi], kw, brackets), dtype=dtype, sep=" "))
+        lo = hi
+    a = np.concatenate(out) if out else np.empty(0, dtype)
+    return a.reshape(-1, ncols)
+
+
+def parse_hybrid(sec, kw, brackets, ncols, dtype=np.float64):
+    # the fastest per section (bench/README.md): loadtxt(usecols) for the mixed
+    # float rows (verts, weights, bounds, baseframe), fromstring for all-int rows
+    # (tris, as int64); frames use frames_inplace
+    if dtype != np.float64 or kw == b"frame":
+        return parse_fromstring(sec, kw, brackets, ncols, dtype)
+    return parse_loadtxt(sec, kw, brackets, ncols, dtype)
+
+
+def parse_split(sec, kw, brackets, ncols, dtype=np.float64):
     a = np.array(list(map(float, _clean(sec, kw, brackets).split())), dtype=np.float64)
     return a.reshape(-1, ncols)
 
 
-def parse_loadtxt(sec, kw, brackets, ncols):
+def parse_loadtxt(sec, kw, brackets, ncols, dtype=np.float64):
     # raw lines; the keyword and bracket tokens are skipped with usecols.
     # Layouts: vert i ( u v ) s c | tri i a b c | weight i j b ( x y z )
     #          ( x y z ) ( x y z ) for bounds/baseframe.  Frames are
@@ -75,7 +120,7 @@ def parse_loadtxt(sec, kw, brackets, ncols):
     if kw == b"frame":
         return parse_fromstring(sec, kw, brackets, ncols)
     cols = layouts[kw]
-    a = np.loadtxt(io.StringIO(sec.decode("latin-1")), usecols=cols, dtype=np.float64, ndmin=2,
+    a = np.loadtxt(io.StringIO(sec.decode("latin-1")), usecols=cols, dtype=dtype, ndmin=2,
                    comments=None)
     return a.reshape(-1, ncols)
 
@@ -121,7 +166,7 @@ def _vector_chunk(b: np.ndarray) -> np.ndarray:
     return np.where(neg, -v, v)
 
 
-def parse_vector(sec, kw, brackets, ncols):
+def parse_vector(sec, kw, brackets, ncols, dtype=np.float64):
     s = _clean(sec, kw, brackets)
     try:
         b = np.frombuffer(s, np.uint8)
@@ -145,7 +190,10 @@ def parse_vector(sec, kw, brackets, ncols):
 
 
 METHODS = {
+    "hybrid": parse_hybrid,
     "fromstring": parse_fromstring,
+    "fromstring-del": parse_fromstring_del,
+    "fromstring-chunked": parse_fromstring_chunked,
     "loadtxt": parse_loadtxt,
     "split": parse_split,
     "vector": parse_vector,
@@ -187,13 +235,32 @@ def _named_rows(body: bytes, ncols: int):
     return names, a
 
 
+def frames_inplace(data: bytes, start: int, ncols: int) -> np.ndarray:
+    """Frames without whole-section replace/translate copies: one mutable copy,
+    blank each `frame`, `{` and `}` in place (one find per frame), one read-only
+    copy for np.fromstring. Keeps the frame number as the first value of a row."""
+    ba = bytearray(memoryview(data)[start:])
+    find, index = ba.find, ba.index
+    sp = b"     "
+    i = find(b"frame")
+    while i >= 0:
+        j = index(b"{", i)
+        ba[i:i + 5] = sp
+        ba[j] = 32
+        k = index(b"}", j)
+        ba[k] = 32
+        i = find(b"frame", k)
+    a = np.fromstring(bytes(ba), dtype=np.float64, sep=" ")
+    return a.reshape(-1, ncols)
+
+
 def read_mesh(data: bytes, parse):
     version, _ = _int_after(data, b"MD5Version")
     nj, _ = _int_after(data, b"numJoints")
     nm, _ = _int_after(data, b"numMeshes")
     jbody, pos = _block(data, b"joints")
     jnames, j = _named_rows(jbody, 7)
-    joints = {"names": jnames, "parent": j[:, 0].astype(np.int64), "pos": j[:, 1:4], "quat": j[:, 4:7]}
+    joints = {"names": jnames, "parent": j[:, 0].astype(np.int64, copy=False), "pos": j[:, 1:4], "quat": j[:, 4:7]}
     meshes = []
     while True:
         i = data.find(b"mesh", pos)
@@ -211,14 +278,14 @@ def read_mesh(data: bytes, parse):
         _, ws = _int_after(data, b"numweights", we)
         end = data.index(b"}", ws)
         v = parse(data[vs:te], b"vert", b"()", 5)
-        t = parse(data[ts:we], b"tri", b"", 4)
+        t = parse(data[ts:we], b"tri", b"", 4, np.int64)
         w = parse(data[ws:end], b"weight", b"()", 6)
         meshes.append({
             "shader": shader,
-            "vert_index": v[:, 0].astype(np.int64), "uv": v[:, 1:3],
-            "vert_start": v[:, 3].astype(np.int64), "vert_count": v[:, 4].astype(np.int64),
-            "tri_index": t[:, 0].astype(np.int64), "tris": t[:, 1:4].astype(np.int64),
-            "weight_index": w[:, 0].astype(np.int64), "weight_joint": w[:, 1].astype(np.int64),
+            "vert_index": v[:, 0].astype(np.int64, copy=False), "uv": v[:, 1:3],
+            "vert_start": v[:, 3].astype(np.int64, copy=False), "vert_count": v[:, 4].astype(np.int64, copy=False),
+            "tri_index": t[:, 0].astype(np.int64, copy=False), "tris": t[:, 1:4].astype(np.int64, copy=False),
+            "weight_index": w[:, 0].astype(np.int64, copy=False), "weight_joint": w[:, 1].astype(np.int64, copy=False),
             "bias": w[:, 2], "weight_pos": w[:, 3:6],
         })
         pos = end + 1
@@ -233,7 +300,7 @@ def read_anim(data: bytes, parse):
     nac, _ = _int_after(data, b"numAnimatedComponents")
     hbody, pos = _block(data, b"hierarchy")
     hnames, h = _named_rows(hbody, 3)
-    h = h.astype(np.int64)
+    h = h.astype(np.int64, copy=False)
     i = data.index(b"bounds", pos)
     bs = data.index(b"{", i) + 1
     be = data.index(b"}", bs)
@@ -243,20 +310,23 @@ def read_anim(data: bytes, parse):
     fe = data.index(b"}", fs)
     base = parse(data[fs:fe], None, b"()", 6)
     frames_start = data.index(b"frame", fe + 1)
-    fr = parse(data[frames_start:], b"frame", b"{}", nac + 1)
+    if parse is parse_fromstring or parse is parse_hybrid:
+        fr = frames_inplace(data, frames_start, nac + 1)
+    else:
+        fr = parse(data[frames_start:], b"frame", b"{}", nac + 1)
     return {
         "version": version, "numFrames": nf, "numJoints": nj, "frameRate": rate,
         "numAnimatedComponents": nac,
         "hierarchy": {"names": hnames, "parent": h[:, 0], "flags": h[:, 1], "start": h[:, 2]},
         "bounds_min": bounds[:, 0:3], "bounds_max": bounds[:, 3:6],
         "base_pos": base[:, 0:3], "base_quat": base[:, 3:6],
-        "frame_numbers": fr[:, 0].astype(np.int64), "frames": fr[:, 1:],
+        "frame_numbers": fr[:, 0].astype(np.int64, copy=False), "frames": fr[:, 1:],
     }
 
 
 def main(argv=None) -> int:
     args = list(sys.argv[1:] if argv is None else argv)
-    method = "fromstring"
+    method = "hybrid"
     show_time = False
     if "--method" in args:
         k = args.index("--method")
