@@ -211,6 +211,8 @@ def test_fast_path_falls_back_on_defects(tmp_path, monkeypatch):
     lines[targets[20]] = lines[targets[20]].replace(b" ( ", b" ", 1)           # missing paren
     lines[targets[30]] = lines[targets[30]].replace(b"weight", b"weight5", 1)  # glued keyword
     lines[targets[40]] = lines[targets[40]] + b" 1.5E-05"                     # stray token
+    lines[targets[50]] = lines[targets[50]].replace(b"weight 50 ", b"weight 050 ", 1)  # octal
+    lines[targets[60]] = lines[targets[60]].replace(b"weight 60 ", b"weight 60 -", 1)  # '- 5' style sign
     data = b"\n".join(lines)
     fast_doc, slow_doc = read(data, "md5mesh"), _slow(data, "md5mesh", monkeypatch)
     _equal_docs(fast_doc, slow_doc)

@@ -270,7 +270,7 @@ class Reader:
         return None
 
     def _fast_or_slow(self, lo, hi, fl, kwb, layout, keyword, path, vals, offs):
-        got = fast.parse_records(self.data, lo, hi, fl, kwb)
+        got = fast.parse_records(self.data, lo, hi, fl, kwb, _record_text(layout, keyword))
         if got is not None:
             vals.append(got[0])
             offs.append(got[1])
@@ -361,6 +361,10 @@ class Reader:
             if not keyword and self.newline_before(t) and self.prev_end > 0:
                 return
             self.advance()
+
+
+def _record_text(layout, keyword) -> bytes:
+    return " ".join(keyword if el == L_KW else ("0" if el == L_NUM else el) for el in layout).encode()
 
 
 _SECTION_WORDS = {"numverts", "numtris", "numweights", "mesh", "shader", "joints", "hierarchy", "bounds",

@@ -56,42 +56,18 @@ def _numbers(blanked: bytes, expected: int) -> np.ndarray | None:
     return nums
 
 
-_NOT_PUNCT = bytes(c for c in range(256) if c not in b"(){}")
-_LZ = bytearray(b" " * 256)
-for _c in b"123456789":
-    _LZ[_c] = ord("1")
-_LZ[ord("0")] = ord("0")
-_LZ[ord(".")] = ord(".")
-_LZ = bytes(_LZ)
-
-
-def _leading_zero(region: bytes) -> bool:
-    """True when some number starts with 0 followed by a digit (octal to the engine: slow path)."""
-    if b"0" not in region:
-        return False
-    z = region.translate(_LZ)
-    return b" 00" in z or b" 01" in z or z.startswith((b"00", b"01"))
-
-
-def _exact_tokens(region: bytes, arr: np.ndarray, st: np.ndarray, cls: np.ndarray,
-                  keyword: bytes | None) -> bool:
-    """Keyword and punctuation tokens stand alone, and no such byte hides inside another token."""
-    punct = region.translate(None, _NOT_PUNCT)
-    for c, ln, byte in ((KW, len(keyword or b"x"), keyword), (OPEN, 1, b"("), (CLOSE, 1, b")"),
-                        (LBRACE, 1, b"{"), (RBRACE, 1, b"}")):
-        pos = st[cls == c]
-        if byte is None:
-            if pos.size:
-                return False
-            continue
-        if (punct.count(byte) if ln == 1 else region.count(byte)) != pos.size:
-            return False
-        if pos.size:
-            after = pos + ln
-            inside = after < arr.size
-            if (arr[after[inside]] > 32).any():
-                return False
-    return True
+def _leading_zero(arr: np.ndarray, st: np.ndarray, first: np.ndarray) -> bool:
+    """True when a number starts with 0 followed by a digit (octal to the engine: slow path)."""
+    for lead, skip in ((48, 1), (45, 2)):          # '0d...' and '-0d...'
+        cand = st[first == lead] + skip
+        if lead == 45:
+            cand = cand[arr[np.minimum(cand - 1, arr.size - 1)] == 48]
+        cand = cand[cand < arr.size]
+        if cand.size:
+            nxt = arr[cand]
+            if ((nxt >= 48) & (nxt <= 57)).any():
+                return True
+    return False
 
 
 def _exponents_ok(blanked: bytes) -> bool:
@@ -108,22 +84,44 @@ def _exponents_ok(blanked: bytes) -> bool:
     return bool(ok_b.all() and ok_a.all())
 
 
-def _classify(region: bytes, blanked: bytes, keyword: bytes | None):
-    allowed = _NUMERIC_BYTES + _WS + b"(){}"
-    if blanked.translate(None, allowed) or not _exponents_ok(blanked):
+def _template(layout_text: bytes) -> bytes:
+    return layout_text.translate(None, _NUMERIC_BYTES + _WS)
+
+
+def _classify(region: bytes, blanked: bytes, keyword: bytes | None, record_text: bytes):
+    """Token starts and classes of a region that can only be read one way.
+
+    ``record_text`` is one record written out (e.g. b"weight ( )"): with digits, dots, minus signs,
+    'e' and whitespace deleted, the region must be exactly that skeleton repeated — which pins every
+    keyword, parenthesis and brace and rules out any other byte.
+    """
+    rest = region.translate(None, _NUMERIC_BYTES + _WS)
+    tpl = _template(record_text)
+    n = len(rest) // len(tpl) if tpl else 0
+    if not tpl or len(rest) != n * len(tpl) or rest != tpl * n:
+        return None
+    if not _exponents_ok(blanked):
         return None
     arr = np.frombuffer(region, np.uint8)
     st = token_starts(arr)
     lut = _LUTS.get(keyword)
     if lut is None:
         lut = _LUTS[keyword] = _lut(keyword)
-    cls = lut[arr[st]]
-    if not _exact_tokens(region, arr, st, cls, keyword) or _leading_zero(region):
+    first = arr[st]
+    cls = lut[first]
+    # keyword and punctuation tokens stand alone (nothing glued after them)
+    other = np.flatnonzero(cls != NUM)
+    lens = np.ones(8, np.int64)
+    lens[KW] = len(keyword or b"x")
+    after = st[other] + lens[cls[other]]
+    after = after[after < arr.size]
+    if (arr[after] > 32).any() or _leading_zero(arr, st, first):
         return None
     return arr, st, cls
 
 
-def parse_records(data: bytes, lo: int, hi: int, layout: tuple[int, ...], keyword: bytes | None):
+def parse_records(data: bytes, lo: int, hi: int, layout: tuple[int, ...], keyword: bytes | None,
+                  record_text: bytes):
     """Parse data[lo:hi] as records of ``layout`` (token classes). Returns (values, offsets) or None.
 
     values: (rows, number of NUM tokens per record) float64; offsets: absolute byte offset of each
@@ -131,7 +129,7 @@ def parse_records(data: bytes, lo: int, hi: int, layout: tuple[int, ...], keywor
     """
     region = data[lo:hi]
     blanked = region.replace(keyword, b" " * len(keyword)) if keyword else region
-    got = _classify(region, blanked, keyword)
+    got = _classify(region, blanked, keyword, record_text)
     if got is None:
         return None
     arr, st, cls = got
@@ -155,7 +153,7 @@ def parse_frames(data: bytes, lo: int, hi: int):
     """
     region = data[lo:hi]
     blanked = region.replace(b"frame", b"     ")
-    got = _classify(region, blanked, b"frame")
+    got = _classify(region, blanked, b"frame", b"frame {}")
     if got is None:
         return None
     arr, st, cls = got
