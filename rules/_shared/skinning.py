@@ -510,7 +510,9 @@ def bounds_excess(tree: SkinTree, r, t, bmin, bmax, tol: float) -> np.ndarray:
         mask = np.repeat(mask, rep, axis=0)
         pn = kids[ok]
     if item.size:
-        # exact skinning of the vertices of the leaves still open (single frames only here)
+        # exact skinning of the vertices of the leaves still open (single frames only here; a
+        # one-frame group at the end of the batch is that frame)
+        item = first[item]
         size = tree.levels[0].size
         nv = tree.skin.nverts
         ranks = pn[:, None] * size + np.arange(size)[None, :]

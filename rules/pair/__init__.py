@@ -1,0 +1,58 @@
+"""MD6xx: an md5anim checked against the md5mesh it is bound to (engine-behaviour.md §6.1, §5.5).
+
+Pair rules run with ``ctx.doc`` = the anim, ``ctx.mesh`` = the mesh and ``ctx.mesh_path`` = the
+mesh's path (app/pairing.py decides which mesh). Findings are located in the anim.
+"""
+
+MODULES = (
+    "anim_joint_count_mismatch",
+    "anim_joint_name_mismatch",
+    "anim_joint_parent_mismatch",
+    "bounds_do_not_contain_mesh",
+)
+
+# when more than this many joints differ, one diagnostic sums them up instead of one per joint
+MAX_JOINT_FINDINGS = 5
+
+
+def readable(doc) -> bool:
+    """The document is an MD5Version 10 file whose body was read (not another variant)."""
+    return doc is not None and doc.variant is None
+
+
+def mesh_name(ctx) -> str:
+    import os
+    return os.path.basename(ctx.mesh_path) if ctx.mesh_path else "the mesh"
+
+
+def joint_lists(ctx):
+    """(anim names, anim parents, anim hierarchy block, mesh names, mesh parents) when both skeletons
+    are readable and have the same joint count as the engine sees it, else None."""
+    anim, mesh = ctx.doc, ctx.mesh
+    if not (readable(anim) and readable(mesh)) or anim.hierarchy is None or mesh.joints is None:
+        return None
+    if counts(ctx) is None:
+        return None
+    na, nm = counts(ctx)
+    h, j = anim.hierarchy, mesh.joints
+    if na != nm or len(h) != na or len(j) != nm:
+        return None
+    mp = j.ints("parent")
+    mp = mp.copy()
+    mp[mp < 0] = -1           # the mesh loader stores any negative parent as no parent (reported as -1)
+    return h.names, h.ints("parent"), h, j.names, mp
+
+
+def counts(ctx):
+    """(anim joints, mesh joints): the declared numJoints, else the records read."""
+    def n(doc, block):
+        s = doc.num_joints
+        v = s.int_value if s is not None else None
+        if v is None and block is not None:
+            v = len(block)
+        return v
+    a = n(ctx.doc, ctx.doc.hierarchy)
+    m = n(ctx.mesh, ctx.mesh.joints)
+    if a is None or m is None:
+        return None
+    return a, m

@@ -1,0 +1,133 @@
+"""The anim's bounds do not contain the mesh skinned with that frame's pose.
+
+What it does
+------------
+Skins the mesh with every frame's pose exactly as the engine does (engine-behaviour.md §5: the
+baseframe with the frame's components applied in flag-bit order, w recomputed from the mixed x, y,
+z, joints composed down the mesh's parent list, each vertex the bias-weighted sum of its weights'
+positions) and compares the result with that frame's ``bounds`` entry. A frame offends when the
+skinned mesh extends beyond its bounds by more than the tolerance on some axis. One diagnostic per
+anim names the worst frame, the side (for example ``+x``) and the amount, and counts the offending
+frames.
+
+The bounds are read as what the file stores: model-space boxes of the posed mesh including root
+movement, as id's Maya exporter writes them (§5.5, §9.1); the engine's load-time removal of the
+root offset from both the pose and the bounds (§5.3) cancels out, so the check skins with the root
+translation as written. Vertices whose weights or joints are out of range, and anims whose
+skeleton does not match the mesh, are left to the rules that report those errors.
+
+The check is exact but fast: a conservative per-node bound of the vertices (a tree over the mesh)
+clears most frames and vertices, and only the vertices it cannot clear are skinned exactly.
+
+Why it matters
+--------------
+The engine never checks the bounds (engine-behaviour.md §3.3). It uses them as the entity's render
+bounds for view-frustum, portal-area and light-interaction culling (§5.5), so bounds that do not
+enclose the animated mesh make the model pop out of view, and lose its lighting and shadows, when
+the bounds leave the view. ``r_checkBounds`` applies the same containment test with ε = 1 unit
+(§5.5, checklist A17).
+
+Example
+-------
+```text
+frame 12 bounds: ( -20 -15 0 ) ( 20 15 70 )
+skinned mesh at frame 12 reaches z = 74.5 (the raised arm)   -> 4.5 units beyond +z
+```
+
+Use instead
+-----------
+```text
+frame 12 bounds: ( -20 -15 0 ) ( 20 15 75 )   (re-export, or recompute the bounds from the skinned mesh)
+```
+
+Options
+-------
+``tolerance`` (default 1.0 unit, the engine's r_checkBounds ε): how far the skinned mesh may extend
+beyond a frame's bounds before the frame counts as offending.
+"""
+from __future__ import annotations
+
+from typing import Iterator
+
+import numpy as np
+from pydantic import BaseModel, ConfigDict, Field
+
+from rules._shared import skinning
+from rules.base import Finding, rule
+from rules.context import LintContext
+from rules.pair import joint_lists, mesh_name
+
+
+class Options(BaseModel):
+    model_config = ConfigDict(frozen=True, extra="forbid")
+
+    tolerance: float = Field(default=1.0, ge=0, description="units the skinned mesh may extend beyond a "
+                             "frame's bounds (the engine's r_checkBounds epsilon is 1)")
+
+
+_TREES: dict[int, tuple[object, object]] = {}   # id(mesh document) -> (document, tree); a few, most recent
+
+
+def _tree(mesh):
+    hit = _TREES.get(id(mesh))
+    if hit is not None and hit[0] is mesh:
+        return hit[1]
+    skin = skinning.mesh_skin(mesh)
+    tree = skinning.build_tree(skin) if skin is not None else None
+    if len(_TREES) >= 4:
+        _TREES.pop(next(iter(_TREES)))
+    _TREES[id(mesh)] = (mesh, tree)
+    return tree
+
+
+def excess(ctx: LintContext, tolerance: float, naive: bool = False):
+    """(F, 6) excess per frame and side (exact above the tolerance), or None when not checkable."""
+    got = joint_lists(ctx)
+    if got is None:
+        return None
+    _, ap, _, _, mp = got
+    if (ap != mp).any():
+        return None                       # anim-joint-parent-mismatch: the pose is meaningless
+    n = mp.size
+    if n == 0 or mp[0] >= 0 or (mp[1:] >= np.arange(1, n)).any():
+        return None                       # the mesh hierarchy itself is broken (skeleton rules)
+    anim = ctx.doc
+    if anim.bounds is None or not len(anim.bounds):
+        return None
+    tree = _tree(ctx.mesh)
+    if tree is None:
+        return None
+    pose = skinning.pose_arrays(anim, mp)
+    if pose is None:
+        return None
+    return skinning.frame_bounds_excess(tree, pose, mp, anim.bounds.values, tolerance, naive=naive)
+
+
+@rule(code="MD604", name="bounds-do-not-contain-mesh", severity="warning", targets=("pair",),
+      options=Options)
+def check(ctx: LintContext, options: Options) -> Iterator[Finding]:
+    if ctx.mesh is None:
+        return
+    ex = excess(ctx, options.tolerance)
+    if ex is None or not ex.size:
+        return
+    with np.errstate(invalid="ignore"):
+        bad = ex > options.tolerance
+    frames = np.flatnonzero(bad.any(axis=1))
+    if not frames.size:
+        return
+    worst = np.where(bad, ex, -np.inf)
+    f, k = np.unravel_index(int(np.argmax(worst)), worst.shape)
+    amount = float(ex[f, k])
+    side = skinning.SIDES[k]
+    axis = "xyz"[k % 3]
+    b = ctx.doc.bounds
+    field = ("min" if k < 3 else "max") + axis
+    bound = float(b.values[f, b.FIELDS.index(field)])
+    reach = bound - amount if k < 3 else bound + amount
+    total = ex.shape[0]
+    yield Finding(f"At frame {f} the mesh ({mesh_name(ctx)}) skinned with the frame's pose extends "
+                  f"{amount:.4g} units beyond the bounds on {side} ({axis} reaches {reach:.6g}, bounds {field} "
+                  f"{bound:.6g}); {frames.size} of {total} frames exceed their bounds by more than "
+                  f"{options.tolerance:g} unit{'s' if options.tolerance != 1 else ''}",
+                  start=int(b.offsets[f]), token=b.TOKENS[field], path=b.row_path(int(f), field))
