@@ -327,3 +327,38 @@ def test_console_script_installed():
         pytest.skip("md5lint console script not installed in this environment")
     r = subprocess.run([str(exe), "rules"], capture_output=True, text=True, timeout=120)
     assert r.returncode == 0 and "MD901" in r.stdout
+
+
+def test_help_and_version_exit_0():
+    assert run("--help").returncode == 0
+    assert run("check", "--help").returncode == 0
+    r = run("--version")
+    assert r.returncode == 0 and r.stdout.startswith("md5lint ")
+
+
+def test_serve_starts_uvicorn_with_the_app(tmp_path):
+    pytest.importorskip("uvicorn")
+    httpx = pytest.importorskip("httpx")
+    if not (REPO / "app" / "main.py").is_file():
+        pytest.skip("app/main.py (the REST app) not written yet")
+    import socket
+    import time
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    e = dict(os.environ, PYTHONPATH=str(REPO))
+    proc = subprocess.Popen([sys.executable, "-m", "app.cli", "serve", "--port", str(port)], cwd=tmp_path,
+                            env=e, stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
+    try:
+        deadline = time.monotonic() + 120
+        status = None
+        while time.monotonic() < deadline and proc.poll() is None:
+            try:
+                status = httpx.get(f"http://127.0.0.1:{port}/docs", timeout=2).status_code
+                break
+            except httpx.HTTPError:
+                time.sleep(0.3)
+        assert status == 200, proc.stdout.read().decode() if proc.poll() is not None else "no answer"
+    finally:
+        proc.terminate()
+        proc.wait(timeout=30)
