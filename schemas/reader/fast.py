@@ -88,7 +88,7 @@ def _template(layout_text: bytes) -> bytes:
     return layout_text.translate(None, _NUMERIC_BYTES + _WS)
 
 
-def _classify(region: bytes, blanked: bytes, keyword: bytes | None, record_text: bytes):
+def _classify(region: bytes, blanked: bytes | None, keyword: bytes | None, record_text: bytes, kw_e: int = 0):
     """Token starts and classes of a region that can only be read one way.
 
     ``record_text`` is one record written out (e.g. b"weight ( )"): with digits, dots, minus signs,
@@ -100,8 +100,11 @@ def _classify(region: bytes, blanked: bytes, keyword: bytes | None, record_text:
     n = len(rest) // len(tpl) if tpl else 0
     if not tpl or len(rest) != n * len(tpl) or rest != tpl * n:
         return None
-    if not _exponents_ok(blanked):
-        return None
+    if region.count(b"e") != n * kw_e:   # some number has an exponent: check them all
+        if blanked is None:
+            blanked = region.replace(keyword, b" " * len(keyword)) if keyword else region
+        if not _exponents_ok(blanked):
+            return None
     arr = np.frombuffer(region, np.uint8)
     st = token_starts(arr)
     lut = _LUTS.get(keyword)
@@ -125,11 +128,12 @@ def parse_records(data: bytes, lo: int, hi: int, layout: tuple[int, ...], keywor
     """Parse data[lo:hi] as records of ``layout`` (token classes). Returns (values, offsets) or None.
 
     values: (rows, number of NUM tokens per record) float64; offsets: absolute byte offset of each
-    record's first token.
+    record's first token. The structure is validated on token boundaries first; the numbers are then
+    read by numpy's C parsers (loadtxt for one-record-per-line sections, fromstring otherwise).
     """
     region = data[lo:hi]
-    blanked = region.replace(keyword, b" " * len(keyword)) if keyword else region
-    got = _classify(region, blanked, keyword, record_text)
+    kw_e = keyword.count(b"e") if keyword else 0
+    got = _classify(region, None, keyword, record_text, kw_e)
     if got is None:
         return None
     arr, st, cls = got
@@ -140,10 +144,43 @@ def parse_records(data: bytes, lo: int, hi: int, layout: tuple[int, ...], keywor
     if nrec and not (cls.reshape(nrec, width) == np.asarray(layout, np.uint8)).all():
         return None
     nnum = layout.count(NUM)
-    nums = _numbers(blanked, nrec * nnum)
+    offsets = (st[::width] + lo).astype(np.int64)
+    if nrec == 0:
+        return np.zeros((0, nnum)), offsets
+    cols = tuple(i for i, c in enumerate(layout) if c == NUM)
+    nums = None
+    if nnum == width - (1 if keyword else 0) and keyword:      # keyword + integers only (tris)
+        try:
+            ints = np.fromstring(region.replace(keyword, b" " * len(keyword)), dtype=np.int64, sep=" ")
+            if ints.size == nrec * nnum:
+                nums = ints.astype(np.float64).reshape(nrec, nnum)
+        except ValueError:
+            nums = None
     if nums is None:
+        nums = _loadtxt(region, cols, nrec, nnum)
+    if nums is None:
+        blanked = region.replace(keyword, b" " * len(keyword)) if keyword else region
+        flat = _numbers(blanked, nrec * nnum)
+        if flat is None:
+            return None
+        nums = flat.reshape(nrec, nnum)
+    if not np.isfinite(nums).all():
         return None
-    return nums.reshape(nrec, nnum), (st[::width] + lo).astype(np.int64)
+    return nums, offsets
+
+
+def _loadtxt(region: bytes, cols: tuple[int, ...], nrec: int, nnum: int) -> np.ndarray | None:
+    """numpy's C line reader: the fastest parse when every record sits on its own line."""
+    import io
+    import warnings
+
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            v = np.loadtxt(io.BytesIO(region), usecols=cols, comments=None, dtype=np.float64, ndmin=2)
+    except (ValueError, IndexError):
+        return None
+    return v if v.shape == (nrec, nnum) else None
 
 
 def parse_frames(data: bytes, lo: int, hi: int):
@@ -153,7 +190,7 @@ def parse_frames(data: bytes, lo: int, hi: int):
     """
     region = data[lo:hi]
     blanked = region.replace(b"frame", b"     ")
-    got = _classify(region, blanked, b"frame", b"frame {}")
+    got = _classify(region, blanked, b"frame", b"frame {}", 1)
     if got is None:
         return None
     arr, st, cls = got
