@@ -239,9 +239,13 @@ class Reader:
         return v, o
 
     def _section_end(self, start: int, terminators: tuple[bytes, ...]) -> int:
-        ends = [self.data.find(t, start) for t in terminators]
-        ends = [e for e in ends if e >= 0]
-        return min(ends) if ends else len(self.data)
+        """The first terminator after ``start`` (each search bounded by the best end so far)."""
+        end = len(self.data)
+        for t in terminators:
+            e = self.data.find(t, start, end)
+            if e >= 0:
+                end = e
+        return end
 
     def _pieces(self, lo: int, hi: int, kw: bytes | None):
         """Split [lo, hi) into pieces of about FAST_CHUNK bytes at record starts."""
