@@ -112,15 +112,16 @@ def _classify(region: bytes, blanked: bytes | None, keyword: bytes | None, recor
         lut = _LUTS[keyword] = _lut(keyword)
     first = arr[st]
     cls = lut[first]
-    # keyword and punctuation tokens stand alone (nothing glued after them)
-    other = np.flatnonzero(cls != NUM)
-    lens = np.ones(8, np.int64)
-    lens[KW] = len(keyword or b"x")
-    after = st[other] + lens[cls[other]]
-    after = after[after < arr.size]
-    if (arr[after] > 32).any() or _leading_zero(arr, st, first):
+    if _leading_zero(arr, st, first):
         return None
     return arr, st, cls
+
+
+def _alone(arr: np.ndarray, starts: np.ndarray, length: int) -> bool:
+    """Tokens starting at ``starts`` end after ``length`` bytes (nothing glued after them)."""
+    after = starts + length
+    after = after[after < arr.size]
+    return not (arr[after] > 32).any()
 
 
 def parse_records(data: bytes, lo: int, hi: int, layout: tuple[int, ...], keyword: bytes | None,
@@ -143,6 +144,10 @@ def parse_records(data: bytes, lo: int, hi: int, layout: tuple[int, ...], keywor
         return None
     if nrec and not (cls.reshape(nrec, width) == np.asarray(layout, np.uint8)).all():
         return None
+    grid = st.reshape(nrec, width)
+    for col, c in enumerate(layout):
+        if c != NUM and not _alone(arr, grid[:, col], len(keyword) if c == KW else 1):
+            return None
     nnum = layout.count(NUM)
     offsets = (st[::width] + lo).astype(np.int64)
     if nrec == 0:
@@ -206,6 +211,8 @@ def parse_frames(data: bytes, lo: int, hi: int):
     if not (kw[1:] == closes[:-1] + 1).all() or kw[0] != 0 or closes[-1] != st.size - 1:
         return None
     if int((cls == NUM).sum()) != st.size - 3 * nf:
+        return None
+    if not (_alone(arr, st[kw], 5) and _alone(arr, st[opens], 1) and _alone(arr, st[closes], 1)):
         return None
     counts = closes - opens - 1            # values per frame
     total = int(counts.sum()) + nf         # plus the frame numbers
