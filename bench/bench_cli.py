@@ -29,7 +29,8 @@ import tempfile
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from common import BENCH_DIR, OUT_DIR, SPECS, Series, ensure_file, run_once  # noqa: E402
+import common  # noqa: E402
+from common import BENCH_DIR, OUT_DIR, SPECS, Series, child_env, ensure_file, loadavg, run_once  # noqa: E402
 
 TARGET_FLOOR = 1.3
 TARGET_ASSIMP = 2.5
@@ -202,7 +203,11 @@ def main(argv=None) -> int:
                     help="stand-in for md5lint, with {file}; default: '<venv>/bin/md5lint check --format json {file}'")
     ap.add_argument("--no-assimp", action="store_true", help="skip the assimp baseline")
     ap.add_argument("--out-dir", type=Path, default=OUT_DIR, help="where generated files are cached")
+    ap.add_argument("--no-pyc-cache", action="store_true",
+                    help="run children with the inherited environment (PYTHONDONTWRITEBYTECODE kept)")
     args = ap.parse_args(argv)
+    common.CHILD_ENV = child_env(not args.no_pyc_cache)
+    load0 = loadavg()
 
     specs = SPECS
     if args.only:
@@ -221,10 +226,17 @@ def main(argv=None) -> int:
         print(f"benchmarking {spec.name} ...", file=sys.stderr, flush=True)
         results.append(bench_file(spec, path, args))
     targets = evaluate(results)
+    load1 = loadavg()
     print_table(results, targets)
+    if load0 and load1:
+        print(f"load average (1/5/15 min) before {load0[0]:.2f}/{load0[1]:.2f}/{load0[2]:.2f}, "
+              f"after {load1[0]:.2f}/{load1[1]:.2f}/{load1[2]:.2f} on {os.cpu_count()} CPUs"
+              + ("  (busy machine: times are inflated, rerun when idle)" if max(load0[0], load1[0]) > 1.5
+                 else ""))
     if args.json:
         doc = {"machine": {"python": sys.version.split()[0], "platform": platform.platform(),
-                           "cpus": os.cpu_count()},
+                           "cpus": os.cpu_count(), "loadavg_before": load0, "loadavg_after": load1},
+               "pyc_cache": not args.no_pyc_cache,
                "md5lint": args.md5lint_cmd or md5lint_exe(), "results": results, "targets": targets}
         try:
             doc["git"] = subprocess.run(["git", "-C", str(BENCH_DIR), "rev-parse", "--short", "HEAD"],

@@ -72,11 +72,32 @@ class Run:
     stderr: str = ""
 
 
+CHILD_ENV: dict | None = None   # None: inherit
+
+
+def child_env(pyc_cache: bool = True) -> dict:
+    """The children's environment. By default bytecode caching is on, into bench/out/pycache:
+    a user's pip-installed md5lint has .pyc files, and PYTHONDONTWRITEBYTECODE=1 (set on this
+    machine) would make every run recompile the repo's modules from source (~0.1 s)."""
+    env = dict(os.environ)
+    if pyc_cache:
+        env.pop("PYTHONDONTWRITEBYTECODE", None)
+        env["PYTHONPYCACHEPREFIX"] = str(OUT_DIR / "pycache")
+    return env
+
+
+def loadavg() -> list[float] | None:
+    try:
+        return list(os.getloadavg())
+    except OSError:
+        return None
+
+
 def run_once(cmd: list[str], stdout=subprocess.DEVNULL) -> Run:
     """Run cmd, wall time and the child's own peak RSS (os.wait4: per-child rusage)."""
     with tempfile.TemporaryFile() as err:
         t0 = time.perf_counter()
-        p = subprocess.Popen(cmd, stdin=subprocess.DEVNULL, stdout=stdout, stderr=err)
+        p = subprocess.Popen(cmd, stdin=subprocess.DEVNULL, stdout=stdout, stderr=err, env=CHILD_ENV)
         _, status, ru = os.wait4(p.pid, 0)
         wall = time.perf_counter() - t0
         p.returncode = os.waitstatus_to_exitcode(status)  # reaped: keep Popen from waiting again

@@ -18,10 +18,15 @@ It assumes a valid file (as written by exporters and by gen_md5.py): no
 comments inside the bulk record sections, records in the canonical layout.
 It is a lower bound for md5lint's reader, not a reader.
 
-Methods (see bench/README.md for timings; the default is the fastest):
+Methods (see bench/README.md for timings; the default, hybrid, is the fastest):
+  hybrid      per section the fastest of the below: loadtxt(usecols) for
+              verts/weights/bounds/baseframe, fromstring(int64) for tris,
+              frames blanked in place (frames_inplace) then fromstring
   fromstring  per-section slicing, bytes.replace of the record keyword by
               spaces, bytes.translate of the brackets to spaces (same-length
-              copies), np.fromstring(sep=" "); tris parsed as int64
+              copies), np.fromstring(sep=" "); tris parsed as int64;
+              frames blanked in place (frames_inplace)
+  fromstring-chunked  as fromstring, in 256 KiB line-aligned chunks
   fromstring-del  as fromstring but deleting keyword/brackets and parsing
               every section as float64 (the textbook version)
   loadtxt     per-section slicing, np.loadtxt(usecols=...) on the raw lines
