@@ -149,7 +149,7 @@ def _f(x, fmt="{:.3f}"):
 
 def print_table(results, targets, out=sys.stdout):
     hdr = ["file", "MB", "md5lint s", "(median)", "floor s", "assimp s", "lint/floor", "lint/assimp",
-           "RSS MB", "RSS/size", "floor RSS", "assimp RSS"]
+           "RSS MB", "RSS/size", "floor RSS", "assimp RSS", "lint cpu", "floor cpu", "cpu ratio"]
     rows = []
     for r in results:
         t = r["tools"]
@@ -162,7 +162,9 @@ def print_table(results, targets, out=sys.stdout):
                      _f(_ratio(lint.get("best_s"), asm.get("best_s")), "{:.2f}x"),
                      _f(rss, "{:.0f}"),
                      _f(rss * 2**20 / r["size_bytes"] if rss else None, "{:.2f}x"),
-                     _f(fl.get("peak_rss_mb"), "{:.0f}"), _f(asm.get("peak_rss_mb"), "{:.0f}")])
+                     _f(fl.get("peak_rss_mb"), "{:.0f}"), _f(asm.get("peak_rss_mb"), "{:.0f}"),
+                     _f(lint.get("best_cpu_s")), _f(fl.get("best_cpu_s")),
+                     _f(_ratio(lint.get("best_cpu_s"), fl.get("best_cpu_s")), "{:.2f}x")])
     w = [max(len(str(x)) for x in col) for col in zip(hdr, *rows)]
     line = lambda cells: "  ".join(str(c).rjust(n) if i else str(c).ljust(n)  # noqa: E731
                                    for i, (c, n) in enumerate(zip(cells, w)))
@@ -174,6 +176,8 @@ def print_table(results, targets, out=sys.stdout):
     print("times: best of N whole-process wall seconds (median in brackets); ratios from best times;",
           file=out)
     print("RSS: the md5lint child's peak resident set (MiB, wait4 ru_maxrss); RSS/size in MiB/MiB.",
+          file=out)
+    print("cpu: best user+sys CPU seconds of the child (informational; less sensitive to a busy machine).",
           file=out)
     for r in results:
         for tool, s in r["tools"].items():

@@ -70,6 +70,7 @@ class Run:
     maxrss_mb: float   # peak RSS of this child, from wait4's rusage
     code: int
     stderr: str = ""
+    cpu: float = 0.0   # user + system CPU seconds of the child (robust to a busy machine)
 
 
 CHILD_ENV: dict | None = None   # None: inherit
@@ -103,7 +104,7 @@ def run_once(cmd: list[str], stdout=subprocess.DEVNULL) -> Run:
         p.returncode = os.waitstatus_to_exitcode(status)  # reaped: keep Popen from waiting again
         err.seek(0)
         text = err.read().decode("utf-8", "replace")
-    return Run(wall, ru.ru_maxrss / 1024.0, p.returncode, text[-4000:])
+    return Run(wall, ru.ru_maxrss / 1024.0, p.returncode, text[-4000:], ru.ru_utime + ru.ru_stime)
 
 
 @dataclass
@@ -128,10 +129,15 @@ class Series:
         return w[n // 2] if n % 2 else (w[n // 2 - 1] + w[n // 2]) / 2
 
     @property
+    def best_cpu(self):
+        return min(r.cpu for r in self.runs) if self.runs else None
+
+    @property
     def maxrss(self):
         return max(r.maxrss_mb for r in self.runs) if self.runs else None
 
     def as_dict(self):
         return {"best_s": self.best, "median_s": self.median, "walls_s": [r.wall for r in self.runs],
+                "best_cpu_s": self.best_cpu, "cpus_s": [r.cpu for r in self.runs],
                 "peak_rss_mb": self.maxrss, "exit_codes": [r.code for r in self.runs],
                 "failed": self.failed}
