@@ -166,11 +166,11 @@ def _layer(disc, cli, path, cache: dict, args):
             s = replace(s, max_diagnostics_per_file=args.max_diagnostics_per_file)
         try:
             from rules.engine import ConfigError, resolve
-            resolve(s.lint_config())
+            rc = resolve(s.lint_config())
         except ConfigError as e:
             raise UsageError(f"{s.source or 'command line'}: {e}") from None
-        cache[key] = (len(cache), s)
-    return cache[key]
+        cache[key] = (len(cache), s, rc)
+    return cache[key][:2]
 
 
 def _show_settings(args, disc, cli) -> int:
@@ -230,7 +230,9 @@ def cmd_check(args) -> int:
     cache: dict = {}
     for it in items:
         it.settings_key, _ = _layer(disc, cli, it.path if it.disk or it.path != "-" else None, cache, args)
-    settings_list = [s for _, s in sorted(cache.values(), key=lambda t: t[0])]
+    ordered = sorted(cache.values(), key=lambda t: t[0])
+    settings_list = [s for _, s, _ in ordered]
+    resolved = {i: rc for i, _, rc in ordered}
     baseline = None
     if args.baseline:
         from app.baseline import Baseline, BaselineError
@@ -242,7 +244,7 @@ def cmd_check(args) -> int:
     from app import jobs
     groups = jobs.make_groups(items, mesh=items[0].path if args.mesh and items else None)
     reports = jobs.run(groups, settings_list, args.jobs or jobs.default_jobs(),
-                       inline=not args.no_inline_suppressions)
+                       inline=not args.no_inline_suppressions, resolved=resolved)
 
     if args.write_baseline:
         from app import baseline as bl

@@ -168,10 +168,10 @@ def make_groups(items: list[Item], *, mesh: str | None = None) -> list[Group]:
 _STATE: dict = {}   # per process: settings list and resolved configs
 
 
-def _init(settings_list, inline: bool = True) -> None:
+def _init(settings_list, inline: bool = True, resolved: dict | None = None) -> None:
     _STATE["settings"] = settings_list
     _STATE["inline"] = inline
-    _STATE["rc"] = {}
+    _STATE["rc"] = dict(resolved or {})
 
 
 def _rc(key: int):
@@ -218,9 +218,12 @@ def run_group(group: Group):
     return out
 
 
-def run(groups: list[Group], settings_list, jobs: int, *, inline: bool = True) -> list:
-    """All FileReports in input order. Parallel when worthwhile (see the module docstring)."""
-    _init(settings_list, inline)
+def run(groups: list[Group], settings_list, jobs: int, *, inline: bool = True,
+        resolved: dict | None = None) -> list:
+    """All FileReports in input order. Parallel when worthwhile (see the module docstring).
+
+    ``resolved`` maps settings index -> an already resolved config (saves resolving twice)."""
+    _init(settings_list, inline, resolved)
     nfiles = sum(len(g.items) for g in groups)
     nbytes = sum(it.size for g in groups for it in g.items)
     results: list = []
@@ -245,7 +248,7 @@ def _run_pool(groups, settings_list, jobs, inline):
     chunk = max(1, min(64, len(order) // (jobs * 8)))
     results = []
     with ProcessPoolExecutor(max_workers=min(jobs, len(order)), mp_context=ctx,
-                             initializer=_init, initargs=(settings_list, inline)) as ex:
+                             initializer=_init, initargs=(settings_list, inline, _STATE["rc"])) as ex:
         for part in ex.map(run_group, order, chunksize=chunk):
             results.extend(part)
     return results
