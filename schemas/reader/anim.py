@@ -87,8 +87,10 @@ def _frames(r: Reader) -> FrameBlock:
     n = sum(len(x) for x in numbers)
     cat = (lambda xs, dt: np.concatenate(xs).astype(dt) if xs else np.zeros(0, dt))
     c = cat(counts, np.int64)
-    return FrameBlock(numbers=np.trunc(cat(numbers, np.float64)).astype(np.int64) if n else np.zeros(0, np.int64),
-                      numbers_float=cat(numbers, np.float64), offsets=cat(offsets, np.int64),
+    nf = cat(numbers, np.float64)
+    safe = np.trunc(np.clip(np.nan_to_num(nf, nan=-1.0), -2.0**62, 2.0**62)).astype(np.int64)
+    return FrameBlock(numbers=safe if n else np.zeros(0, np.int64),
+                      numbers_float=nf, offsets=cat(offsets, np.int64),
                       starts=np.concatenate(([0], np.cumsum(c))).astype(np.int64), values=cat(values, np.float64),
                       brace_offsets=cat(braces, np.int64))
 
