@@ -218,15 +218,11 @@ _FRAME_HEAD = (b'MD5Version 10\ncommandline ""\nnumFrames 1\nnumJoints 1\nframeR
                b'baseframe {\n( 0 0 0 ) ( 0 0 0 )\n}\n')
 
 
-@pytest.mark.xfail(strict=True, reason="reader bug: a huge frame number is cast to int64 min "
-                                       "(schemas/reader/anim.py _frames: float -> int64 cast overflows)")
 def test_reader_keeps_huge_frame_number():
     doc = read(_FRAME_HEAD + b"frame 99999999999999999999999 {\n}\n", "md5anim")
     assert int(doc.frames.numbers[0]) > 0
 
 
-@pytest.mark.xfail(strict=True, reason="reader bug: a `frame` keyword without its number gives a NaN "
-                                       "frame number cast to int64 (RuntimeWarning: invalid value in cast)")
 def test_reader_frame_without_number_does_not_warn():
     import warnings
     with warnings.catch_warnings():
