@@ -119,20 +119,22 @@ class _Resolver:
         self.files = [(c, _norm(c.file.path)) for c in checked]
 
     def checked(self, ref_path: str, kind: str):
-        """The checked file a decl path names: suffix match on whole path components."""
-        want = normalise(ref_path).lstrip("/")
-        best, best_len = None, -1
+        """The checked file a decl path names: the longest match of trailing path components. One
+        path must be a component suffix of the other; without disk access (uploads, whose names
+        carry no game directory) matching file names are enough."""
+        want = [p for p in normalise(ref_path).split("/") if p]
+        best, best_len = None, 0
         for c, n in self.files:
-            if c.doc.kind != kind:
+            if c.doc.kind != kind or not want:
                 continue
-            if n == want or n.endswith("/" + want):
-                score = len(want)
-            elif "/" not in n and want.endswith("/" + n):
-                score = len(n)          # a bare upload name (REST): the decl path ends with it
-            else:
+            have = [p for p in n.split("/") if p]
+            k = 0
+            while k < min(len(want), len(have)) and want[-1 - k] == have[-1 - k]:
+                k += 1
+            if k == 0 or not (k == len(want) or k == len(have) or not self.disk):
                 continue
-            if score > best_len:
-                best, best_len = c, score
+            if k > best_len:
+                best, best_len = c, k
         return best
 
     def on_disk(self, ref_path: str, def_path: str) -> str | None:
