@@ -137,7 +137,9 @@ def test_rules_catalogue_and_one_rule(client):
     first = registry.all_rules()[0]
     by_code = client.get(f"/rules/{first.code}").json()
     by_name = client.get(f"/rules/{first.name}").json()
-    assert by_code == by_name and by_code["name"] == first.name and by_code["explanation"] == first.doc
+    assert by_code == by_name and by_code["name"] == first.name and by_code["doc"] == first.doc
+    from app import docs
+    assert by_code == {**docs.rule_json(first), "docs_url": by_code["docs_url"]}   # = `md5lint rule --format json`
     assert by_code["docs_url"] == f"/rules/{first.code}?format=html"
     assert client.get(f"/rules/{first.code.lower()}").status_code == 200
     page = client.get(by_code["docs_url"])
@@ -155,9 +157,12 @@ def test_unknown_rule_and_unknown_path_are_404(client):
 
 def test_markdown_rendering_escapes_html():
     from app.api.ruledocs import markdown_to_html
-    out = markdown_to_html("What it does\n\nA <b>bold</b> `x<y` claim.\n\n```md5mesh\n<script>\n```\n- one\n- two")
+    out = markdown_to_html("What it does\n------------\nA <b>bold</b> `x<y` ``a`b`` **strong** claim.\n\n"
+                           "```md5mesh\n<script>\n```\n- one\n- two\n\n| a | b |\n|---|---|\n| `c` | d \\| e |\n")
     assert "<b>" not in out and "&lt;script&gt;" in out and "<code>x&lt;y</code>" in out
+    assert "<code>a`b</code>" in out and "<strong>strong</strong>" in out and "---" not in out
     assert "<h2>What it does</h2>" in out and "<li>one</li>" in out
+    assert "<th>a</th>" in out and "<td><code>c</code></td><td>d | e</td>" in out
 
 
 # --- POST /validate --------------------------------------------------------------------------

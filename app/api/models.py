@@ -15,27 +15,25 @@ class ValidationReport(Report):
         description="invalid when any diagnostic is at or above fail_on (never with fail_on=none)")
 
 
-class RuleSummary(BaseModel):
-    code: str
-    name: str
-    severity: str
-    targets: list[str]
-    summary: str
-    url: str
-    docs_url: str
-
-
 class RuleOption(BaseModel):
     name: str
-    type: str
     default: object = None
     description: str
 
 
-class RuleDetail(RuleSummary):
+class RuleDetail(BaseModel):
+    """A rule as ``md5lint rule CODE --format json`` prints it, plus this service's docs page."""
+
+    code: str
+    name: str
+    severity: str
     kind_severity: dict[str, str]
-    explanation: str = Field(description="The rule's documentation (Markdown)")
+    targets: list[str]
+    summary: str
+    url: str = Field(description="The rule's entry in the project's RULES.md")
     options: list[RuleOption]
+    doc: str = Field(description="The rule's documentation (Markdown)")
+    docs_url: str = Field(description="The rule's HTML page on this server")
 
 
 class Health(BaseModel):

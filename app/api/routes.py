@@ -13,7 +13,7 @@ from starlette.requests import ClientDisconnect
 from app import __version__
 from app.api import ruledocs, work
 from app.api.deps import get_pool, require_token
-from app.api.models import Health, Ready, RuleDetail, RuleSummary, ValidationReport, VersionInfo
+from app.api.models import Health, Ready, RuleDetail, ValidationReport, VersionInfo
 from app.api.pool import QueueFull, ValidationPool, WorkerCrashed
 from app.api.problems import Problem, responses
 from app.api.uploads import KIND_ALIASES, sanitise_name
@@ -61,7 +61,7 @@ VALIDATE_BODY = {
 }
 
 Kind = Literal["md5mesh", "md5anim", "md5camera", "def", "mesh", "anim", "camera"]
-FailOn = Literal["error", "warning", "info", "none"]
+FailOn = Literal["error", "warning", "info", "never", "none"]
 
 
 def _selectors(values: list[str] | None) -> tuple[str, ...]:
@@ -118,7 +118,7 @@ async def validate(
     select: Annotated[list[str] | None, Query(
         description="Rules to run: codes, code prefixes, names or ALL (comma separated or repeated)")] = None,
     ignore: Annotated[list[str] | None, Query(description="Rules to skip (same forms as select)")] = None,
-    fail_on: Annotated[FailOn, Query(description="Lowest severity that makes the verdict invalid")] = "error",
+    fail_on: Annotated[FailOn, Query(description="Lowest severity that makes the verdict invalid (never/none: always valid)")] = "error",
     filename: Annotated[str | None, Query(max_length=1024,
                                           description="Raw body: the file's name (sets its kind by extension)")] = None,
     kind: Annotated[Kind | None, Query(description="Raw body: force the file kind")] = None,
@@ -198,7 +198,7 @@ def _wants_html(request: Request, fmt: str | None) -> bool:
 Format = Literal["json", "html"]
 
 
-@api.get("/rules", summary="The rule catalogue", response_model=list[RuleSummary],
+@api.get("/rules", summary="The rule catalogue", response_model=list[RuleDetail],
          responses={200: {"content": {"text/html": {}}}, **responses(401, 422)})
 async def list_rules(request: Request,
                      format: Annotated[Format | None, Query(description="json (default) or html")] = None):

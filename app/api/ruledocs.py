@@ -5,6 +5,7 @@ import html
 import re
 from typing import Any
 
+from app import docs
 from rules import registry
 from rules.base import Rule
 
@@ -12,58 +13,63 @@ SECTIONS = ("What it does", "Why it matters", "Example", "Use instead", "Options
 
 
 def docs_url(r: Rule) -> str:
+    """This service's HTML page for the rule."""
     return f"/rules/{r.code}?format=html"
 
 
-def options_info(r: Rule) -> list[dict[str, Any]]:
-    out = []
-    for name, field in r.options.model_fields.items():
-        default = field.get_default(call_default_factory=True)
-        if isinstance(default, (tuple, set, frozenset)):
-            default = list(default)
-        ann = field.annotation
-        out.append({"name": name, "type": getattr(ann, "__name__", str(ann)).replace("typing.", ""),
-                    "default": default, "description": field.description or ""})
-    return out
-
-
-def rule_summary(r: Rule) -> dict[str, Any]:
-    return {"code": r.code, "name": r.name, "severity": r.severity, "targets": list(r.targets),
-            "summary": r.summary, "url": f"/rules/{r.code}", "docs_url": docs_url(r)}
-
-
 def rule_detail(r: Rule) -> dict[str, Any]:
-    d = rule_summary(r)
-    d["kind_severity"] = dict(r.kind_severity)
-    d["explanation"] = r.doc
-    d["options"] = options_info(r)
-    return d
+    """Exactly ``md5lint rule CODE --format json`` plus ``docs_url`` (the page served here)."""
+    return {**docs.rule_json(r), "docs_url": docs_url(r)}
 
 
 def catalogue() -> list[dict[str, Any]]:
-    return [rule_summary(r) for r in registry.all_rules()]
+    """Exactly ``md5lint rules --format json``, each entry with ``docs_url``."""
+    return [rule_detail(r) for r in registry.all_rules()]
 
 
 # --- HTML -----------------------------------------------------------------------------------
 
-_INLINE_CODE = re.compile(r"`([^`]+)`")
+_INLINE = re.compile(r"``(.+?)``|`([^`]+)`|\*\*(.+?)\*\*")
 
 
 def _inline(text: str) -> str:
-    parts = _INLINE_CODE.split(text)
-    return "".join(f"<code>{html.escape(p)}</code>" if i % 2 else html.escape(p)
-                   for i, p in enumerate(parts))
+    out: list[str] = []
+    pos = 0
+    for m in _INLINE.finditer(text):
+        out.append(html.escape(text[pos:m.start()]))
+        code = m.group(1) if m.group(1) is not None else m.group(2)
+        out.append(f"<code>{html.escape(code)}</code>" if code is not None
+                   else f"<strong>{_inline(m.group(3))}</strong>")
+        pos = m.end()
+    out.append(html.escape(text[pos:]))
+    return "".join(out)
+
+
+def _table(rows: list[str]) -> str:
+    cells = [[c.strip().replace("\\|", "|") for c in re.split(r"(?<!\\)\|", row.strip().strip("|"))]
+             for row in rows if not re.fullmatch(r"[\s|:-]+", row)]
+    if not cells:
+        return ""
+    head, *body = cells
+    return ("<table><tr>" + "".join(f"<th>{_inline(c)}</th>" for c in head) + "</tr>"
+            + "".join("<tr>" + "".join(f"<td>{_inline(c)}</td>" for c in r) + "</tr>" for r in body)
+            + "</table>")
 
 
 def markdown_to_html(text: str) -> str:
-    """Enough Markdown for rule docs: headings, fenced code, lists, paragraphs, inline code."""
+    """Enough Markdown for rule docs: headings (ATX and underlined), fenced code, lists, pipe
+    tables, paragraphs, inline code and bold. Everything is HTML-escaped."""
     out: list[str] = []
     para: list[str] = []
     items: list[str] = []
+    rows: list[str] = []
     lines = text.splitlines()
     i = 0
 
     def flush() -> None:
+        if rows:
+            out.append(_table(rows))
+            rows.clear()
         if para:
             out.append(f"<p>{_inline(' '.join(s.strip() for s in para))}</p>")
             para.clear()
@@ -88,6 +94,13 @@ def markdown_to_html(text: str) -> str:
             flush()
             level = min(6, len(stripped) - len(stripped.lstrip("#")) + 1)
             out.append(f"<h{level}>{_inline(stripped.lstrip('#').strip())}</h{level}>")
+        elif stripped.startswith("|"):
+            if para or items:
+                flush()
+            rows.append(stripped)
+        elif set(stripped) <= {"-", "="} and len(stripped) >= 3 and out and out[-1].startswith("<h2>") \
+                and not para:
+            pass    # the underline of a section title already turned into a heading
         elif stripped.rstrip(":") in SECTIONS and not para:
             flush()
             out.append(f"<h2>{html.escape(stripped.rstrip(':'))}</h2>")
@@ -127,20 +140,8 @@ def _page(title: str, body: str) -> str:
 
 
 def rule_html(r: Rule) -> str:
-    sev = html.escape(r.severity)
-    meta = (f'<p class="meta"><span class="sev sev-{sev}">{sev}</span> '
-            f'applies to {html.escape(", ".join(r.targets))}</p>')
-    opts = ""
-    if options_info(r):
-        rows = "".join(
-            f"<tr><td><code>{html.escape(o['name'])}</code></td><td>{html.escape(str(o['type']))}</td>"
-            f"<td><code>{html.escape(repr(o['default']))}</code></td><td>{_inline(o['description'])}</td></tr>"
-            for o in options_info(r))
-        opts = ("<h2>Option reference</h2><table class=\"opts\"><tr><th>Option</th><th>Type</th>"
-                f"<th>Default</th><th>Description</th></tr>{rows}</table>")
-    body = (f"<h1><code>{html.escape(r.code)}</code> {html.escape(r.name)}</h1>{meta}"
-            f"<p class=\"summary\">{_inline(r.summary)}</p>{markdown_to_html(r.doc)}{opts}"
-            f'<p><a href="/rules/{html.escape(r.code)}">JSON</a> · <a href="/rules?format=html">All rules</a></p>')
+    body = (markdown_to_html(docs.rule_markdown(r, heading_level=1))
+            + f'<p><a href="/rules/{html.escape(r.code)}">JSON</a> · <a href="/rules?format=html">All rules</a></p>')
     return _page(f"{r.code} {r.name} — md5lint", body)
 
 

@@ -49,10 +49,15 @@ def bias_sums(ctx, mesh: Mesh) -> np.ndarray:
 
     def compute() -> np.ndarray:
         wr = weight_ranges(ctx, mesh)
-        bias = np.nan_to_num(mesh.weights.col("bias"), nan=0.0, posinf=0.0, neginf=0.0)
-        csum = np.concatenate(([0.0], np.cumsum(bias)))
+        raw = mesh.weights.col("bias")
+        unreadable = ~np.isfinite(raw)
+        csum = np.concatenate(([0.0], np.cumsum(np.where(unreadable, 0.0, raw))))
         out = np.full(len(wr.start), np.nan)
         ok = wr.valid
+        if unreadable.any():   # a range holding an unreadable bias has no meaningful sum
+            bad = np.concatenate(([0], np.cumsum(unreadable)))
+            ok = ok.copy()
+            ok[ok] = bad[wr.start[ok] + wr.count[ok]] == bad[wr.start[ok]]
         s = wr.start[ok]
         out[ok] = csum[s + wr.count[ok]] - csum[s]
         return out
