@@ -2,34 +2,16 @@
 vectorised checks stay quiet on large clean inputs."""
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 
 from rules.config import LintConfig
 from rules.engine import lint, resolve
 from schemas.reader import read
 
-MESH = b"""MD5Version 10
-commandline ""
-numJoints 1
-numMeshes 1
-joints {
-\t"origin" -1 ( 0 0 0 ) ( 0 0 0 )
-}
-mesh {
-\tshader "models/box"
-\tnumverts 3
-\tvert 0 ( 0 0 ) 0 2
-\tvert 1 ( 1 0 ) 2 1
-\tvert 2 ( 0 1 ) 3 1
-\tnumtris 1
-\ttri 0 0 1 2
-\tnumweights 4
-\tweight 0 0 0.5 ( 0 0 0 )
-\tweight 1 0 0.495 ( 0 0 0 )
-\tweight 2 0 1 ( 1 0 0 )
-\tweight 3 0 1 ( 0 1 0 )
-}
-"""
+# verts 0 and 1 have 2 weights each, summing to 0.75 and 1.0035
+MESH = (Path(__file__).parent / "fixtures/rules/weight-sum-not-one/fails_sums_off.md5mesh").read_bytes()
 
 
 def _rules(data: bytes, kind: str, **options) -> list[str]:
@@ -38,12 +20,13 @@ def _rules(data: bytes, kind: str, **options) -> list[str]:
 
 
 def test_weight_sum_tolerance_option():
-    assert _rules(MESH, "md5mesh") == ["weight-sum-not-one"]          # 0.995 is off by 0.005
-    assert _rules(MESH, "md5mesh", **{"weight-sum-not-one": {"tolerance": 0.01}}) == []
+    assert _rules(MESH, "md5mesh") == ["weight-sum-not-one"] * 2
+    assert _rules(MESH, "md5mesh", **{"weight-sum-not-one": {"tolerance": 0.01}}) == ["weight-sum-not-one"]
+    assert _rules(MESH, "md5mesh", **{"weight-sum-not-one": {"tolerance": 0.3}}) == []
 
 
 def test_too_many_weights_option():
-    data = MESH   # vert 0 has 2 weights
+    data = MESH
     assert "too-many-weights" in _rules(data, "md5mesh", **{"too-many-weights": {"max_weights": 1}})
     assert "too-many-weights" not in _rules(data, "md5mesh")
 
