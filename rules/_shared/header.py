@@ -57,3 +57,10 @@ def shown(s: Scalar) -> str:
 def body_readable(ctx) -> bool:
     """False for a known non-v10 layout, whose body the count and range rules must not judge."""
     return ctx.doc.variant is None
+
+
+def engine_frames(doc) -> int:
+    """How many frame blocks the engine reads: numFrames when readable, never more than present."""
+    n = len(doc.frames)
+    nf = declared(doc.num_frames)
+    return min(n, nf) if nf is not None and nf >= 0 else n

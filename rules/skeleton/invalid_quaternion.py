@@ -105,7 +105,7 @@ class Options(BaseModel):
     tolerance: float = Field(default=1e-4, ge=0, description="how far x²+y²+z² may exceed 1 (rounding in exporters)")
 
 
-@rule(code="MD306", name="invalid-quaternion", severity="warning", targets=('md5mesh', 'md5anim'),
+@rule(code="MD306", name="invalid-quaternion", severity="warning", targets=("md5mesh", "md5anim"),
       options=Options)
 def check(ctx: LintContext, options: Options) -> Iterator[Finding]:
     names, _, _ = ctx.skeleton

@@ -80,7 +80,7 @@ from rules.base import Finding, NoOptions, rule
 from rules.context import LintContext
 
 
-@rule(code="MD304", name="multiple-root-joints", severity="warning", targets=('md5mesh', 'md5anim'),
+@rule(code="MD304", name="multiple-root-joints", severity="warning", targets=("md5mesh", "md5anim"),
       kind_severity={"md5anim": "error"})
 def check(ctx: LintContext, options: NoOptions) -> Iterator[Finding]:
     names, _, block = ctx.skeleton

@@ -85,7 +85,7 @@ from rules.base import Finding, NoOptions, rule
 from rules.context import LintContext
 
 
-@rule(code="MD302", name="parent-after-child", severity="error", targets=('md5mesh', 'md5anim'))
+@rule(code="MD302", name="parent-after-child", severity="error", targets=("md5mesh", "md5anim"))
 def check(ctx: LintContext, options: NoOptions) -> Iterator[Finding]:
     names, _, block = ctx.skeleton
     p, ok = parents(ctx)

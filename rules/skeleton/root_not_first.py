@@ -76,14 +76,12 @@ from __future__ import annotations
 
 from typing import Iterator
 
-import numpy as np
-
 from rules._shared.skeleton import joint_label, parents, sentence
 from rules.base import Finding, NoOptions, rule
 from rules.context import LintContext
 
 
-@rule(code="MD301", name="root-not-first", severity="error", targets=('md5mesh', 'md5anim'))
+@rule(code="MD301", name="root-not-first", severity="error", targets=("md5mesh", "md5anim"))
 def check(ctx: LintContext, options: NoOptions) -> Iterator[Finding]:
     names, _, block = ctx.skeleton
     p, ok = parents(ctx)

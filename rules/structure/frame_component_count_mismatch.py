@@ -74,21 +74,14 @@ from typing import Iterator
 
 import numpy as np
 
-from rules._shared.header import body_readable, declared, shown
+from rules._shared.header import body_readable, declared, engine_frames, shown
 from rules._shared.text import plural
 from rules.base import Finding, NoOptions, rule
 from rules.context import LintContext
 
 
 
-def engine_frames(doc) -> int:
-    """How many frame blocks the engine reads: numFrames when readable, never more than present."""
-    n = len(doc.frames)
-    nf = declared(doc.num_frames)
-    return min(n, nf) if nf is not None and nf >= 0 else n
-
-
-@rule(code="MD212", name="frame-component-count-mismatch", severity="error", targets=('md5anim',))
+@rule(code="MD212", name="frame-component-count-mismatch", severity="error", targets=("md5anim",))
 def check(ctx: LintContext, options: NoOptions) -> Iterator[Finding]:
     d = ctx.doc
     s = d.num_animated_components

@@ -83,20 +83,13 @@ from typing import Iterator
 
 import numpy as np
 
-from rules._shared.header import body_readable, declared
+from rules._shared.header import body_readable, engine_frames
 from rules.base import Finding, NoOptions, rule
 from rules.context import LintContext
 
 
 
-def engine_frames(doc) -> int:
-    """How many frame blocks the engine reads: numFrames when readable, never more than present."""
-    n = len(doc.frames)
-    nf = declared(doc.num_frames)
-    return min(n, nf) if nf is not None and nf >= 0 else n
-
-
-@rule(code="MD211", name="frame-number-mismatch", severity="error", targets=('md5anim',))
+@rule(code="MD211", name="frame-number-mismatch", severity="error", targets=("md5anim",))
 def check(ctx: LintContext, options: NoOptions) -> Iterator[Finding]:
     d = ctx.doc
     if d.frames is None or not body_readable(ctx):

@@ -76,7 +76,7 @@ from rules.base import Finding, NoOptions, rule
 from rules.context import LintContext
 
 
-@rule(code="MD104", name="invalid-frame-rate", severity="error", targets=('md5anim',))
+@rule(code="MD104", name="invalid-frame-rate", severity="error", targets=("md5anim",))
 def check(ctx: LintContext, options: NoOptions) -> Iterator[Finding]:
     s = ctx.doc.frame_rate
     n = declared(s)
