@@ -85,7 +85,7 @@ def _frames(r: Reader) -> FrameBlock:
             continue
         _slow_frame(r, add)
     n = sum(len(x) for x in numbers)
-    cat = (lambda xs, dt: np.concatenate(xs).astype(dt) if xs else np.zeros(0, dt))
+    cat = (lambda xs, dt: (xs[0] if len(xs) == 1 else np.concatenate(xs)).astype(dt, copy=False) if xs else np.zeros(0, dt))
     c = cat(counts, np.int64)
     nf = cat(numbers, np.float64)
     safe = np.trunc(np.clip(np.nan_to_num(nf, nan=-1.0), -2.0**62, 2.0**62)).astype(np.int64)

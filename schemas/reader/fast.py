@@ -44,11 +44,11 @@ def token_starts(arr: np.ndarray) -> np.ndarray:
     return st
 
 
-def _numbers(blanked: bytes, expected: int) -> np.ndarray | None:
+def _numbers(blanked, expected: int, blank: bool = True) -> np.ndarray | None:
     if expected == 0:
         return np.zeros(0)
     try:
-        nums = np.fromstring(blanked.translate(_PUNCT_BLANK), sep=" ")  # noqa: NPY201 - the C parser is the point
+        nums = np.fromstring(blanked.translate(_PUNCT_BLANK) if blank else blanked, sep=" ")  # noqa: NPY201 - the C parser is the point
     except ValueError:
         return None
     if nums.size != expected or not np.isfinite(nums).all():
@@ -58,15 +58,17 @@ def _numbers(blanked: bytes, expected: int) -> np.ndarray | None:
 
 def _leading_zero(arr: np.ndarray, st: np.ndarray, first: np.ndarray) -> bool:
     """True when a number starts with 0 followed by a digit (octal to the engine: slow path)."""
-    for lead, skip in ((48, 1), (45, 2)):          # '0d...' and '-0d...'
-        cand = st[first == lead] + skip
-        if lead == 45:
-            cand = cand[arr[np.minimum(cand - 1, arr.size - 1)] == 48]
-        cand = cand[cand < arr.size]
-        if cand.size:
-            nxt = arr[cand]
-            if ((nxt >= 48) & (nxt <= 57)).any():
-                return True
+    if st.size == 0:
+        return False
+    last = arr.size - 1
+    second = arr[np.minimum(st + 1, last)]
+    digit2 = (second >= 48) & (second <= 57)
+    if (digit2 & (first == 48)).any():
+        return True
+    neg0 = (first == 45) & (second == 48)          # '-0...'
+    if neg0.any():
+        third = arr[np.minimum(st[neg0] + 2, last)]
+        return bool(((third >= 48) & (third <= 57)).any())
     return False
 
 
@@ -84,27 +86,32 @@ def _exponents_ok(blanked: bytes) -> bool:
     return bool(ok_b.all() and ok_a.all())
 
 
-def _template(layout_text: bytes) -> bytes:
-    return layout_text.translate(None, _NUMERIC_BYTES + _WS)
+_NUM_NO_E = b"0123456789.-"
 
 
-def _classify(region: bytes, blanked: bytes | None, keyword: bytes | None, record_text: bytes, kw_e: int = 0):
-    """Token starts and classes of a region that can only be read one way.
-
-    ``record_text`` is one record written out (e.g. b"weight ( )"): with digits, dots, minus signs,
-    'e' and whitespace deleted, the region must be exactly that skeleton repeated — which pins every
-    keyword, parenthesis and brace and rules out any other byte.
-    """
-    rest = region.translate(None, _NUMERIC_BYTES + _WS)
-    tpl = _template(record_text)
+def _skeleton_ok(region: bytes, keyword: bytes | None, record_text: bytes) -> bool:
+    """With digits, dots, minus signs and whitespace deleted, the region must be exactly one record's
+    skeleton (e.g. b"weight()") repeated. That pins every keyword, parenthesis and brace and rules
+    out any other byte. An exponent's 'e' breaks the first comparison; only then are exponents
+    checked one by one."""
+    rest = region.translate(None, _NUM_NO_E + _WS)
+    tpl = record_text.translate(None, _NUM_NO_E + _WS)
+    n = len(rest) // len(tpl) if tpl else 0
+    if tpl and len(rest) == n * len(tpl) and rest == tpl * n:
+        return True
+    rest = rest.translate(None, b"e")
+    tpl = tpl.translate(None, b"e")
     n = len(rest) // len(tpl) if tpl else 0
     if not tpl or len(rest) != n * len(tpl) or rest != tpl * n:
+        return False
+    blanked = region.replace(keyword, b" " * len(keyword)) if keyword else region
+    return _exponents_ok(blanked)
+
+
+def _classify(region: bytes, keyword: bytes | None, record_text: bytes):
+    """Token starts and classes of a region that can only be read one way."""
+    if not _skeleton_ok(region, keyword, record_text):
         return None
-    if region.count(b"e") != n * kw_e:   # some number has an exponent: check them all
-        if blanked is None:
-            blanked = region.replace(keyword, b" " * len(keyword)) if keyword else region
-        if not _exponents_ok(blanked):
-            return None
     arr = np.frombuffer(region, np.uint8)
     st = token_starts(arr)
     lut = _LUTS.get(keyword)
@@ -133,8 +140,7 @@ def parse_records(data: bytes, lo: int, hi: int, layout: tuple[int, ...], keywor
     read by numpy's C parsers (loadtxt for one-record-per-line sections, fromstring otherwise).
     """
     region = data[lo:hi]
-    kw_e = keyword.count(b"e") if keyword else 0
-    got = _classify(region, None, keyword, record_text, kw_e)
+    got = _classify(region, keyword, record_text)
     if got is None:
         return None
     arr, st, cls = got
@@ -194,8 +200,7 @@ def parse_frames(data: bytes, lo: int, hi: int):
     Returns (numbers float64 (F,), offsets (F,), brace offsets (F,), starts (F+1,), values) or None.
     """
     region = data[lo:hi]
-    blanked = region.replace(b"frame", b"     ")
-    got = _classify(region, blanked, b"frame", b"frame {}", 1)
+    got = _classify(region, b"frame", b"frame {}")
     if got is None:
         return None
     arr, st, cls = got
@@ -216,7 +221,13 @@ def parse_frames(data: bytes, lo: int, hi: int):
         return None
     counts = closes - opens - 1            # values per frame
     total = int(counts.sum()) + nf         # plus the frame numbers
-    nums = _numbers(blanked, total)
+    # blank the keywords and braces in place (their positions are known now) and parse the rest
+    buf = bytearray(region)
+    view = np.frombuffer(buf, np.uint8)
+    view[(st[kw][:, None] + np.arange(5)).ravel()] = 32
+    view[st[opens]] = 32
+    view[st[closes]] = 32
+    nums = _numbers(bytes(buf), total, blank=False)
     if nums is None:
         return None
     # nums = [n0, v.., n1, v.., ...]: frame-number positions
