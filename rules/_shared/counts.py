@@ -16,16 +16,18 @@ from schemas.blocks import Scalar
 
 def count_mismatch(count: Scalar | None, count_path: str, offsets: np.ndarray, holder: str,
                    noun: tuple[str, str], path_of: Callable[[int], str], *,
-                   extra_severity: str | None = None, extra_note: str = "") -> Iterator[Finding]:
+                   extra_severity: str | None = None, extra_note: str = "",
+                   minimum: int = 0) -> Iterator[Finding]:
     """Findings for a declared ``count`` against the records at ``offsets``.
 
     ``holder`` names where the records are ("the joints block", "mesh 0"), ``noun`` the record in
     singular and plural, ``path_of(i)`` the path of record i. ``extra_severity`` downgrades
-    "too many" where the engine ignores the extras.
+    "too many" where the engine ignores the extras. A count below ``minimum`` is left to
+    header-value-out-of-range (the engine refuses it before reading any record).
     """
     n = declared(count)
     present = int(len(offsets))
-    if n is None or n < 0 or n == present:
+    if n is None or n < minimum or n == present:
         return
     name = count_path.rsplit(".", 1)[-1]
     has = f"{holder} has {present} {noun[0] if present == 1 else noun[1]}"

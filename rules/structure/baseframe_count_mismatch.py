@@ -86,4 +86,4 @@ def check(ctx: LintContext, options: NoOptions) -> Iterator[Finding]:
     d = ctx.doc
     if d.baseframe is not None:
         yield from count_mismatch(d.num_joints, "numJoints", d.baseframe.offsets, "the baseframe block",
-                                  ("entry", "entries"), d.baseframe.row_path)
+                                  ("entry", "entries"), d.baseframe.row_path, minimum=1)

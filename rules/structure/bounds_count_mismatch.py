@@ -85,4 +85,4 @@ def check(ctx: LintContext, options: NoOptions) -> Iterator[Finding]:
     d = ctx.doc
     if d.bounds is not None:
         yield from count_mismatch(d.num_frames, "numFrames", d.bounds.offsets, "the bounds block",
-                                  ("entry", "entries"), d.bounds.row_path)
+                                  ("entry", "entries"), d.bounds.row_path, minimum=1)

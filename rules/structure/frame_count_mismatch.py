@@ -91,4 +91,4 @@ def check(ctx: LintContext, options: NoOptions) -> Iterator[Finding]:
     if d.frames is not None:
         yield from count_mismatch(d.num_frames, "numFrames", d.frames.offsets, "the file", ("frame", "frames"),
                                   lambda i: f"frames[{i}]", extra_severity="warning",
-                                  extra_note="; the engine ignores the extra frames")
+                                  extra_note="; the engine ignores the extra frames", minimum=1)

@@ -86,4 +86,4 @@ def check(ctx: LintContext, options: NoOptions) -> Iterator[Finding]:
     d = ctx.doc
     if d.hierarchy is not None:
         yield from count_mismatch(d.num_joints, "numJoints", d.hierarchy.offsets, "the hierarchy block",
-                                  ("joint", "joints"), d.hierarchy.row_path)
+                                  ("joint", "joints"), d.hierarchy.row_path, minimum=1)
