@@ -28,6 +28,8 @@ class SourceMap:
 
     def __init__(self, data: bytes):
         self.data = data
+        self._lookups = 0
+        self._lf_only: bool | None = None
 
     @cached_property
     def line_starts(self) -> np.ndarray:
@@ -44,9 +46,22 @@ class SourceMap:
         return np.concatenate(([0], ends + 1)).astype(np.int64)
 
     def line_col(self, offset: int) -> tuple[int, int]:
+        # a few lookups in a big LF/CRLF file: count newlines instead of indexing every line
+        if "line_starts" not in self.__dict__ and self._lookups < 64 and self._lf_ok():
+            self._lookups += 1
+            offset = max(0, min(int(offset), len(self.data)))
+            line = self.data.count(b"\n", 0, offset) + 1
+            return line, offset - (self.data.rfind(b"\n", 0, offset) + 1) + 1
         starts = self.line_starts
         i = int(np.searchsorted(starts, offset, side="right")) - 1
         return i + 1, int(offset - starts[i]) + 1
+
+    def _lf_ok(self) -> bool:
+        """True when every line ends in LF (a CR, if any, is always part of CRLF)."""
+        if self._lf_only is None:
+            d = self.data
+            self._lf_only = b"\r" not in d or d.count(b"\r") == d.count(b"\r\n")
+        return self._lf_only
 
     def span(self, start: int, end: int | None = None) -> Span:
         """Span of bytes [start, end). An empty or missing end gives a one-character span."""

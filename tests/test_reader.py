@@ -217,3 +217,13 @@ def test_fast_path_falls_back_on_defects(tmp_path, monkeypatch):
     fast_doc, slow_doc = read(data, "md5mesh"), _slow(data, "md5mesh", monkeypatch)
     _equal_docs(fast_doc, slow_doc)
     assert [i.rule for i in fast_doc.issues].count("unexpected-token") >= 2
+
+
+@pytest.mark.parametrize("data", [b"a\nbb\r\nccc\n\nd", b"a\rbb\r\nc\nd", b"", b"\n\n\n"])
+def test_source_map_counting_and_index_agree(data):
+    from schemas.source import SourceMap
+    counted = SourceMap(data)
+    indexed = SourceMap(data)
+    indexed.line_starts  # build the index first
+    for off in range(len(data) + 1):
+        assert counted.line_col(off) == indexed.line_col(off)
