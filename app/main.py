@@ -18,6 +18,7 @@ from fastapi.staticfiles import StaticFiles
 
 from app import __version__
 from app.api import problems
+from app.api.cache import ReportCache
 from app.api.limits import UploadLimitMiddleware
 from app.api.pool import ValidationPool
 from app.api.routes import api, probes
@@ -59,6 +60,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     app.state.settings = settings
     app.state.pool = ValidationPool(settings.executor, settings.max_concurrent_validations,
                                     settings.queue_size)
+    app.state.cache = ReportCache(settings.report_cache_bytes, settings.report_cache_ttl_seconds)
     if explicit:
         app.dependency_overrides[get_settings] = lambda: settings
 

@@ -10,6 +10,8 @@
 | ``MD5LINT_QUEUE_SIZE`` | ``32`` | validations that may wait for a free slot; more get 503 + Retry-After |
 | ``MD5LINT_RETRY_AFTER_SECONDS`` | ``1`` | value of the Retry-After header on 503 |
 | ``MD5LINT_EXECUTOR`` | ``process`` | ``process`` (a process pool: the event loop never waits on the GIL) or ``thread`` |
+| ``MD5LINT_REPORT_CACHE_BYTES`` | ``33554432`` (32 MiB) | memory for recent reports (not files) to answer repeats; 0 = off |
+| ``MD5LINT_REPORT_CACHE_TTL_SECONDS`` | ``300`` | how long a cached report is reused |
 | ``MD5LINT_CORS_ORIGINS`` | empty | allowed CORS origins, comma separated or a JSON list (``*`` for any) |
 | ``MD5LINT_API_TOKEN`` | unset | when set, API requests need ``Authorization: Bearer <token>`` |
 
@@ -48,6 +50,8 @@ class Settings(BaseSettings):
     retry_after_seconds: int = Field(1, ge=0, description="Retry-After on 503")
     executor: Literal["process", "thread"] = Field(
         "process", description="Where validation runs: a process pool or a thread pool")
+    report_cache_bytes: int = Field(32 * MIB, ge=0, description="Memory for cached reports (0 = off)")
+    report_cache_ttl_seconds: float = Field(300, ge=0, description="Lifetime of a cached report")
     cors_origins: Annotated[list[str], NoDecode] = Field(
         default_factory=list, description="Allowed CORS origins")
     api_token: SecretStr | None = Field(None, description="Bearer token required by the API")

@@ -22,6 +22,7 @@ OCTET = {"content-type": "application/octet-stream"}
 
 def make_client(**settings) -> TestClient:
     settings.setdefault("executor", "thread")
+    settings.setdefault("report_cache_bytes", 0)
     return TestClient(create_app(Settings(**settings)), raise_server_exceptions=False)
 
 
@@ -396,6 +397,44 @@ def test_worker_crash_is_503_and_the_pool_recovers():
             await pool.stop()
 
     asyncio.run(scenario())
+
+
+def test_repeated_requests_come_from_the_report_cache(monkeypatch):
+    calls = []
+    real = work.validate
+
+    def counting(*args):
+        calls.append(1)
+        return real(*args)
+
+    monkeypatch.setattr(work, "validate", counting)
+    with make_client(report_cache_bytes=1 << 20) as c:
+        url = "/validate?filename=b.md5mesh"
+        first = c.post(url, content=BROKEN_MESH, headers=OCTET)
+        again = c.post(url, content=BROKEN_MESH, headers=OCTET)
+        assert first.json() == again.json() and len(calls) == 1
+        # anything that changes the report changes the key
+        c.post(url + "&fail_on=never", content=BROKEN_MESH, headers=OCTET)
+        c.post("/validate?filename=c.md5mesh", content=BROKEN_MESH, headers=OCTET)
+        c.post(url, content=BROKEN_MESH + b"\n", headers=OCTET)
+        c.post(url + "&select=MD403", content=BROKEN_MESH, headers=OCTET)
+        assert len(calls) == 5
+        assert c.app.state.cache.hits == 1
+
+
+def test_report_cache_bounds():
+    from app.api.cache import ReportCache
+    cache = ReportCache(max_bytes=100, ttl=60)
+    cache.put(b"a", b"x" * 20)
+    cache.put(b"b", b"y" * 20)
+    cache.put(b"big", b"z" * 26)            # more than a quarter of the budget: not kept
+    assert cache.get(b"big") is None and cache.get(b"a") == b"x" * 20
+    for i in range(10):
+        cache.put(bytes([i]), b"w" * 20)
+    assert cache.size <= 100 and cache.get(b"b") is None
+    expired = ReportCache(max_bytes=100, ttl=-1)
+    expired.put(b"a", b"x")
+    assert expired.get(b"a") is None
 
 
 def test_report_json_is_the_cli_schema(client):

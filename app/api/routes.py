@@ -5,6 +5,7 @@ import logging
 import platform
 from typing import Annotated, Literal
 
+import anyio.to_thread
 from fastapi import APIRouter, Depends, Query, Request
 from fastapi.responses import HTMLResponse, JSONResponse, Response
 from starlette.datastructures import UploadFile
@@ -12,6 +13,7 @@ from starlette.requests import ClientDisconnect
 
 from app import __version__
 from app.api import ruledocs, work
+from app.api.cache import cache_key
 from app.api.deps import get_pool, require_token
 from app.api.models import Health, Ready, RuleDetail, ValidationReport, VersionInfo
 from app.api.pool import QueueFull, ValidationPool, WorkerCrashed
@@ -29,6 +31,7 @@ api = APIRouter(dependencies=[Depends(require_token)])
 RAW_TYPES = ("application/octet-stream", "text/plain")
 MAX_FORM_FIELD = 64 * 1024
 MAX_FILES = 256
+HASH_INLINE_BYTES = 1024 * 1024
 
 _BINARY = {"type": "string", "format": "binary"}
 VALIDATE_BODY = {
@@ -170,6 +173,16 @@ async def validate(
             raise Problem(422, f"mesh {mesh!r} is not one of the uploaded files.",
                           errors=[{"location": "mesh", "message": "not an uploaded file name"}])
 
+    cache = request.app.state.cache
+    key = None
+    if cache.enabled:
+        if sum(len(d) for _, d, _ in files) > HASH_INLINE_BYTES:   # hashlib releases the GIL
+            key = await anyio.to_thread.run_sync(cache_key, files, config, mesh, fail_on)
+        else:
+            key = cache_key(files, config, mesh, fail_on)
+        hit = cache.get(key)
+        if hit is not None:
+            return Response(content=hit, media_type="application/json")
     try:
         body = await pool.run(work.validate, files, config, mesh, fail_on)
     except QueueFull:
@@ -177,6 +190,8 @@ async def validate(
     except WorkerCrashed:
         raise Problem(503, "The validation worker stopped unexpectedly; try again.",
                       headers={"Retry-After": str(request.app.state.settings.retry_after_seconds)}) from None
+    if key is not None:
+        cache.put(key, body)
     return Response(content=body, media_type="application/json")
 
 

@@ -1,0 +1,65 @@
+"""A small in-memory cache of finished reports, keyed by a hash of everything that decides them.
+
+Build farms and editors re-send unchanged files all the time; a report depends only on the
+files' bytes and names, the rule selection, the mesh choice, ``fail_on`` and the tool version,
+so a repeat request is answered from here without validating again. Only the report JSON (what
+was already sent back to that client) is kept — never the uploaded bytes — for at most
+``ttl`` seconds and ``max_bytes`` in total. ``MD5LINT_REPORT_CACHE_BYTES=0`` turns it off.
+"""
+from __future__ import annotations
+
+import hashlib
+import json
+import time
+from collections import OrderedDict
+
+from app import __version__
+
+
+def cache_key(files: list[tuple[str, bytes, str | None]], config: dict, mesh: str | None,
+              fail_on: str) -> bytes:
+    h = hashlib.sha256()
+    h.update(json.dumps([__version__, config, mesh, fail_on], sort_keys=True, default=list).encode())
+    for name, data, kind in files:
+        h.update(json.dumps([name, kind, len(data)]).encode())
+        h.update(hashlib.sha256(data).digest())
+    return h.digest()
+
+
+class ReportCache:
+    def __init__(self, max_bytes: int, ttl: float):
+        self.max_bytes = max(0, max_bytes)
+        self.ttl = ttl
+        self.size = 0
+        self.hits = 0
+        self.misses = 0
+        self._items: OrderedDict[bytes, tuple[float, bytes]] = OrderedDict()
+
+    @property
+    def enabled(self) -> bool:
+        return self.max_bytes > 0 and self.ttl > 0
+
+    def get(self, key: bytes) -> bytes | None:
+        item = self._items.get(key)
+        if item is None or item[0] < time.monotonic():
+            if item is not None:
+                self._drop(key)
+            self.misses += 1
+            return None
+        self._items.move_to_end(key)
+        self.hits += 1
+        return item[1]
+
+    def put(self, key: bytes, value: bytes) -> None:
+        if not self.enabled or len(value) > self.max_bytes // 4:
+            return
+        if key in self._items:
+            self._drop(key)
+        self._items[key] = (time.monotonic() + self.ttl, value)
+        self.size += len(value)
+        while self.size > self.max_bytes and self._items:
+            self._drop(next(iter(self._items)))
+
+    def _drop(self, key: bytes) -> None:
+        _, value = self._items.pop(key)
+        self.size -= len(value)
