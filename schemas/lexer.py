@@ -188,6 +188,10 @@ class Lexer:
             text = data[pos + 1:stop].rstrip(b"\r").decode("utf-8", "replace")
             return Tok(STR if q == '"' else LIT, pos, stop, text, text)
         self.pos = close + 1
+        nul = data.find(b"\x00", pos + 1, close)
+        if nul >= 0:
+            self.issue("invalid-character", "NUL byte inside a string: the engine stops reading the file here "
+                       "(it fails with 'missing trailing quote')", nul, nul + 1)
         text = data[pos + 1:close].decode("utf-8", "replace")
         tok = Tok(STR if q == '"' else LIT, pos, close + 1, text, text)
         if q == '"' and self.concat:

@@ -125,6 +125,17 @@ def test_recovery_reports_one_issue(old, new, expected):
     data = MESH.replace(old, new, 1)
     assert data != MESH
     assert issues(data) == expected
+    for i in read(data, "md5mesh").issues:   # every issue is placed in the structure, in sentence case
+        assert i.path and not i.message[0].islower()
+
+
+def test_paths_of_lexical_issues():
+    doc = read(MESH.replace(b"weight 2 1 1 ( 1 -2 3 )", b"weight 2 1 1 ( 1 -2 3 ) @"), "md5mesh")
+    assert [(i.rule, i.path) for i in doc.issues] == [("invalid-character", "meshes[0].weights[2]")]
+
+
+def test_nul_inside_string():
+    assert issues(MESH.replace(b'"models/x"', b'"models/\x00x"')) == [("invalid-character", 14)]
 
 
 def test_v6_body_under_v10_header():

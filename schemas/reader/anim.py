@@ -65,7 +65,7 @@ def _frames(r: Reader) -> FrameBlock:
         counts.append(np.diff(np.asarray(starts, np.int64)))
         values.append(np.asarray(vals, np.float64))
 
-    if not r.is_kw("frame"):
+    if not r.is_kw("frame") and (r.declared_frames is None or r.declared_frames > 0):
         r.unexpected("'frame'", "frames[0]")
     while not r.at_eof():
         if not r.is_kw("frame"):

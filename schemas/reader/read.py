@@ -6,13 +6,19 @@ from schemas.reader.anim import read_anim
 from schemas.reader.base import Reader
 from schemas.reader.header import finish, read_header
 from schemas.reader.mesh import read_mesh
+from schemas.reader.paths import fill_paths
 from schemas.reader.sniff import sniff_kind
 from schemas.source import SourceMap
 
 
 def read(data: bytes, kind: str | None = None) -> Document:
     """Read one file. ``kind`` is md5mesh / md5anim / md5camera, or None to sniff the content."""
-    data = bytes(data)
+    doc = _read(bytes(data), kind)
+    fill_paths(doc)
+    return doc
+
+
+def _read(data: bytes, kind: str | None) -> Document:
     source = SourceMap(data)
     kind = kind or sniff_kind(data)
     if kind == "md5mesh":
