@@ -197,7 +197,7 @@ def run_group(group: Group):
                 data = fh.read()
         datas.append(data)
         inputs.append(InputFile(path=it.path, data=data, kind=it.kind))
-    reports = check_files(inputs, rc, mesh=group.mesh)
+    reports = check_files(inputs, rc, mesh=group.mesh, disk=True)
     out = []
     for it, data, fr in zip(group.items, datas, reports):
         kept, n = list(fr.diagnostics), 0

@@ -6,7 +6,8 @@ from dataclasses import dataclass
 from app import __version__
 from rules.config import LintConfig
 from rules.engine import ResolvedConfig, finish, lint, resolve
-from schemas.document import Document
+from schemas.document import Document, UnknownDocument
+from schemas.source import SourceMap
 from schemas.reader import kind_from_name, read
 from schemas.report import FileReport, Report, Tool
 
@@ -27,17 +28,22 @@ class Checked:
 
 def check_one(f: InputFile, rc: ResolvedConfig) -> Checked:
     kind = f.kind or kind_from_name(f.path)
+    if kind == "def":   # .def model decls are read and checked by app.pairing
+        doc = UnknownDocument(source=SourceMap(f.data))
+        return Checked(f, doc, FileReport(path=f.path, kind="def"))
     doc = read(f.data, kind)
     diags = lint(doc, rc)
     return Checked(f, doc, FileReport(path=f.path, kind=doc.kind, diagnostics=diags))
 
 
 def check_files(files: list[InputFile], config: LintConfig | ResolvedConfig | None = None,
-                *, mesh: str | None = None) -> list[FileReport]:
+                *, mesh: str | None = None, disk: bool | None = None) -> list[FileReport]:
     """Check files together: each alone, then every anim against the mesh it pairs with.
 
     ``mesh`` names (by path) the md5mesh every anim is checked against; otherwise pairing is
-    automatic (see app.pairing).
+    automatic (see app.pairing). ``disk`` says the paths are real files whose folders may be
+    searched for .def files and referenced models (the CLI passes True; the REST service passes
+    False and never reads the disk; None lets pairing decide from the inputs).
     """
     rc = config if isinstance(config, ResolvedConfig) else resolve(config)
     checked = [check_one(f, rc) for f in files]
@@ -45,7 +51,7 @@ def check_files(files: list[InputFile], config: LintConfig | ResolvedConfig | No
         from app import pairing
     except ImportError:  # pairing not available
         return [c.report for c in checked]
-    pairing.apply(checked, rc, explicit_mesh=mesh)
+    pairing.apply(checked, rc, explicit_mesh=mesh, disk=disk)
     for c in checked:
         c.report.diagnostics[:] = finish(c.report.diagnostics, rc.max_diagnostics)
     return [c.report for c in checked]

@@ -35,7 +35,7 @@ class ReaderIssue(BaseModel):
 class Document(BaseModel):
     model_config = ConfigDict(arbitrary_types_allowed=True)
 
-    kind: Literal["md5mesh", "md5anim", "md5camera", "unknown"]
+    kind: Literal["md5mesh", "md5anim", "md5camera", "def", "unknown"]
     source: SourceMap
     issues: list[ReaderIssue] = Field(default_factory=list)
     version: Scalar | None = None

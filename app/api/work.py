@@ -37,7 +37,7 @@ def validate(files: list[tuple[str, bytes, str | None]], config: dict, mesh: str
 
     rc = resolve(LintConfig(**config))
     inputs = [InputFile(path=name, data=data, kind=kind) for name, data, kind in files]
-    reports = check_files(inputs, rc, mesh=mesh)
+    reports = check_files(inputs, rc, mesh=mesh, disk=False)
     _apply_inline_suppressions(reports, [data for _, data, _ in files], rc, finish)
     report = make_report(reports).model_dump(mode="json")
     report["verdict"] = verdict(report, fail_on)

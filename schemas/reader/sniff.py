@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import re
 
-EXTENSIONS = {".md5mesh": "md5mesh", ".md5anim": "md5anim", ".md5camera": "md5camera"}
+EXTENSIONS = {".md5mesh": "md5mesh", ".md5anim": "md5anim", ".md5camera": "md5camera", ".def": "def"}
 
 _MESH = re.compile(rb"\b(numMeshes|joints|numbones|nummeshes)\b")
 _ANIM = re.compile(rb"\b(numAnimatedComponents|hierarchy|baseframe|numchannels)\b")
