@@ -122,6 +122,7 @@ def _def_links(items: list[Item]) -> list[tuple[Item, list[Item]]]:
 
 
 def make_groups(items: list[Item], *, mesh: str | None = None) -> list[Group]:
+    from schemas.reader.sniff import kind_from_name
     if mesh is not None:
         # one configuration for an explicit pairing: the mesh's
         key = next((it.settings_key for it in items if it.path == mesh), items[0].settings_key if items else 0)
@@ -150,7 +151,7 @@ def make_groups(items: list[Item], *, mesh: str | None = None) -> list[Group]:
                 linked_folders.add((it.settings_key, os.path.dirname(os.path.abspath(it.path))))
                 union(pos[id(d)], pos[id(it)])
     for key, members in folders.items():
-        kinds = {items[n].kind for n in members}
+        kinds = {items[n].kind or kind_from_name(items[n].path) for n in members}
         pairable = ("md5mesh" in kinds and "md5anim" in kinds) or key in linked_folders or \
             any(items[n].path.lower().endswith(DEF_EXTENSION) for n in members)
         if pairable:

@@ -47,10 +47,8 @@ def check_files(files: list[InputFile], config: LintConfig | ResolvedConfig | No
     """
     rc = config if isinstance(config, ResolvedConfig) else resolve(config)
     checked = [check_one(f, rc) for f in files]
-    try:
-        from app import pairing
-    except ImportError:  # pairing not available
-        return [c.report for c in checked]
+    from app import pairing
+
     pairing.apply(checked, rc, explicit_mesh=mesh, disk=disk)
     for c in checked:
         c.report.diagnostics[:] = finish(c.report.diagnostics, rc.max_diagnostics)

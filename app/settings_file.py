@@ -266,6 +266,7 @@ class Discovery:
     """Finds and caches the closest configuration for each folder."""
 
     def __init__(self, *, config: Path | None = None, isolated: bool = False):
+        self._defaults: Settings | None = None
         self.fixed: Settings | None = None
         if isolated:
             self.fixed = Settings()
@@ -297,7 +298,10 @@ class Discovery:
         start = Path(path).absolute().parent if path else Path.cwd()
         cfg = self.config_path_for_dir(start)
         if cfg is None:
-            return Settings()
+            # one shared defaults object, so files without a configuration are checked (and paired) together
+            if self._defaults is None:
+                self._defaults = Settings()
+            return self._defaults
         if cfg not in self._loaded:
             self._loaded[cfg] = load_file(cfg)
         return self._loaded[cfg]

@@ -44,6 +44,19 @@ def plural(n: int, word: str) -> str:
     return f"{n:,} {word}" if n == 1 else f"{n:,} {word}s"
 
 
+def pairing_lines(report) -> list[str]:
+    """One line per md5anim: which mesh it was checked against and how, so no pairing is silent."""
+    out = []
+    for f in report.files:
+        if f.kind != "md5anim":
+            continue
+        if f.paired_mesh:
+            out.append(f"{f.path}: checked against {f.paired_mesh} ({f.pairing})")
+        else:
+            out.append(f"{f.path}: not checked against a mesh (none found; use --mesh or a .def)")
+    return out
+
+
 def summary_line(report) -> str:
     s = report.summary
     nfiles = s.files
