@@ -41,6 +41,7 @@ class Document(BaseModel):
     version: Scalar | None = None
     commandline: Scalar | None = None
     variant: str | None = None      # set when the file is a known non-v10 layout (e.g. "v6", "v11")
+    variant_issues: list[ReaderIssue] = Field(default_factory=list)  # structure of a v6 file, on request
     complete: bool = False          # the grammar was read to its end
     tail_offset: int | None = None  # first byte of content the engine ignores after the last block
 

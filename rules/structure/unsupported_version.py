@@ -68,16 +68,37 @@ mesh {
 	weight 2 0 1 ( 0 1 0 )
 }
 ```
+
+Options
+-------
+- `check_structure` (default `false`): also check the structure of an MD5Version 6 file or body
+  (counts, numbering, bone parents by name, weight/vertex references, channel attributes and key
+  counts), reported under this rule, for tools that convert the alpha layout to version 10.
 """
 from __future__ import annotations
 
 from typing import Iterator
 
+from pydantic import BaseModel, ConfigDict, Field
+
 from rules._shared.reader import READER_TARGETS, reader_findings
-from rules.base import Finding, NoOptions, rule
+from rules.base import Finding, rule
 from rules.context import LintContext
 
 
-@rule(code="MD101", name="unsupported-version", severity="error", targets=READER_TARGETS)
-def check(ctx: LintContext, options: NoOptions) -> Iterator[Finding]:
+class Options(BaseModel):
+    model_config = ConfigDict(frozen=True, extra="forbid")
+
+    check_structure: bool = Field(
+        default=False,
+        description="Also check the structure of an MD5Version 6 (Doom 3 alpha) file or body: counts "
+                    "against records, record numbering, bone parents, weight and vertex references, "
+                    "channel attributes and key counts (for tools that convert v6 to v10).")
+
+
+@rule(code="MD101", name="unsupported-version", severity="error", targets=READER_TARGETS, options=Options)
+def check(ctx: LintContext, options: Options) -> Iterator[Finding]:
     yield from reader_findings(ctx, "unsupported-version")
+    if options.check_structure:
+        for i in ctx.doc.variant_issues:
+            yield Finding(i.message, start=i.start, end=i.end, path=i.path)

@@ -34,6 +34,9 @@ def read_anim(data: bytes, source: SourceMap) -> AnimDocument:
         r.declared_frames = doc.num_frames.int_value if doc.num_frames is not None else None
         doc.frames = _frames(r)
         doc.complete = True
+    if not body and doc.variant in ("v6", "v6-body") and b"numchannels" in data:
+        from schemas.reader.v6 import read_v6_anim
+        doc.variant_issues = read_v6_anim(r)
     finish(r, doc, body)
     return doc
 

@@ -36,6 +36,9 @@ def read_mesh(data: bytes, source: SourceMap) -> MeshDocument:
             doc.meshes.append(_mesh(r, index))
             index += 1
         doc.complete = True
+    if not body and doc.variant in ("v6", "v6-body") and b"numbones" in data:
+        from schemas.reader.v6 import read_v6_mesh
+        doc.variant_issues = read_v6_mesh(r)
     finish(r, doc, body)
     return doc
 
