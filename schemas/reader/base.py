@@ -20,7 +20,7 @@ L_KW, L_NAME, L_NUM, L_OPEN, L_CLOSE = "kw", "name", "num", "(", ")"
 FAST_CLASS = {L_KW: fast.KW, L_NUM: fast.NUM, L_OPEN: fast.OPEN, L_CLOSE: fast.CLOSE}
 
 FAST_MIN_BYTES = 2048           # below this the token parser is as fast
-FAST_CHUNK = 8 << 20            # fast-path pieces (bounded memory)
+FAST_CHUNK = 1 << 20            # fast-path pieces: small enough that their passes stay in cache
 FAST_SPLIT_MIN = 64 << 10       # a failing piece is halved down to this, then read slowly
 
 VERSION_NAMES = {
