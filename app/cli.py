@@ -364,6 +364,13 @@ COMMANDS = {"check": cmd_check, "rules": cmd_rules, "rule": cmd_rule, "serve": c
 
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the console script; returns the exit code (also via SystemExit)."""
+    if argv is None:
+        # a short-lived process: no cyclic garbage collection while the modules are imported
+        # (tens of ms at start-up, the pre-commit case); app.jobs.run turns it back on.
+        import gc
+        gc.disable()
+        # md5lint parallelises with processes (--jobs); BLAS threads only cost start-up time
+        os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
     code = _main(sys.argv[1:] if argv is None else list(argv))
     if argv is None:
         raise SystemExit(code)

@@ -225,6 +225,9 @@ def run(groups: list[Group], settings_list, jobs: int, *, inline: bool = True,
 
     ``resolved`` maps settings index -> an already resolved config (saves resolving twice)."""
     _init(settings_list, inline, resolved)
+    import gc
+    gc.freeze()    # everything imported so far is permanent: later collections skip it
+    gc.enable()
     nfiles = sum(len(g.items) for g in groups)
     nbytes = sum(it.size for g in groups for it in g.items)
     results: list = []
