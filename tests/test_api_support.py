@@ -3,9 +3,11 @@ from __future__ import annotations
 
 import contextlib
 import os
+import signal
 import socket
 import subprocess
 import sys
+import tempfile
 import time
 from pathlib import Path
 
@@ -76,16 +78,20 @@ class Server:
         self.ready_path = ready_path
         self.proc: subprocess.Popen | None = None
         self.log = b""
+        self._out = None
 
     def __enter__(self) -> "Server":
+        self._out = tempfile.TemporaryFile()
+        # a session of its own: on exit the whole group (server and pool workers) is ended
         self.proc = subprocess.Popen(
             [sys.executable, "-m", "uvicorn", "app.main:app", "--host", "127.0.0.1",
              "--port", str(self.port), "--log-level", "warning"],
-            cwd=REPO, env=self.env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
+            cwd=REPO, env=self.env, stdout=self._out, stderr=subprocess.STDOUT,
+            start_new_session=True)
         deadline = time.monotonic() + 60
         while time.monotonic() < deadline:
             if self.proc.poll() is not None:
-                raise RuntimeError(f"server exited: {self.proc.stdout.read().decode(errors='replace')}")
+                raise RuntimeError(f"server exited: {self._read_log().decode(errors='replace')}")
             with contextlib.suppress(httpx.HTTPError):
                 if httpx.get(self.url + self.ready_path, timeout=2).status_code == 200:
                     return self
@@ -93,13 +99,21 @@ class Server:
         self.__exit__(None, None, None)
         raise RuntimeError("server did not become ready in 60 s")
 
+    def _read_log(self) -> bytes:
+        self._out.seek(0)
+        return self._out.read()
+
     def __exit__(self, *exc) -> None:
         if self.proc is None:
             return
         self.proc.terminate()
         try:
-            out, _ = self.proc.communicate(timeout=20)
+            self.proc.wait(timeout=20)
         except subprocess.TimeoutExpired:
             self.proc.kill()
-            out, _ = self.proc.communicate()
-        self.log = out or b""
+            self.proc.wait(timeout=20)
+        with contextlib.suppress(ProcessLookupError, PermissionError):
+            os.killpg(self.proc.pid, signal.SIGKILL)     # anything of ours still in the group
+        self.log = self._read_log()
+        self._out.close()
+        self.proc = None

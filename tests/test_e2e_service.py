@@ -305,3 +305,40 @@ def test_huge_declared_counts_are_reports(server):
         for name, data in (("huge.md5mesh", HUGE_COUNTS), ("huge.md5anim", HUGE_ANIM)):
             body = post_raw(client, name, data)
             assert body["verdict"] == "invalid" and body["summary"]["errors"] >= 1
+
+
+def _children(pid: int) -> list[int]:
+    out = []
+    for d in Path("/proc").iterdir():
+        if d.name.isdigit():
+            try:
+                stat = (d / "stat").read_text()
+            except OSError:
+                continue
+            if int(stat.rsplit(")", 1)[1].split()[1]) == pid:
+                out.append(int(d.name))
+    return out
+
+
+@pytest.mark.skipif(not Path("/proc/self/stat").exists(), reason="needs /proc")
+def test_pool_workers_do_not_outlive_a_killed_server():
+    import signal
+    import time
+    with Server({"MD5LINT_MAX_CONCURRENT_VALIDATIONS": "2"}) as srv:
+        workers = _children(srv.proc.pid)
+        assert workers, "the process pool has no workers"
+        srv.proc.send_signal(signal.SIGKILL)         # no graceful shutdown at all
+        srv.proc.wait(timeout=20)
+        deadline = time.monotonic() + 20
+        while time.monotonic() < deadline and any(_alive(w) for w in workers):
+            time.sleep(0.2)
+        alive = [w for w in workers if _alive(w)]
+        assert not alive, f"workers left behind: {alive}"
+
+
+def _alive(pid: int) -> bool:
+    try:
+        state = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0]
+    except OSError:
+        return False
+    return state != "Z"

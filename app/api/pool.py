@@ -19,6 +19,7 @@ from __future__ import annotations
 import asyncio
 import logging
 import multiprocessing
+import os
 from concurrent.futures import ProcessPoolExecutor
 from concurrent.futures.process import BrokenProcessPool
 from typing import Any, Callable
@@ -60,7 +61,8 @@ class ValidationPool:
 
     def _new_executor(self) -> ProcessPoolExecutor:
         return ProcessPoolExecutor(max_workers=self.max_concurrent,
-                                   mp_context=multiprocessing.get_context("spawn"))
+                                   mp_context=multiprocessing.get_context("spawn"),
+                                   initializer=work.worker_init, initargs=(os.getpid(),))
 
     async def start(self) -> None:
         if self.mode == "process":
@@ -77,9 +79,9 @@ class ValidationPool:
 
     async def stop(self) -> None:
         self.ready = False
-        if self._executor is not None:
-            self._executor.shutdown(wait=False, cancel_futures=True)
-            self._executor = None
+        executor, self._executor = self._executor, None
+        if executor is not None:
+            await anyio.to_thread.run_sync(_stop_executor, executor)
 
     async def run(self, fn: Callable[..., Any], *args: Any) -> Any:
         if self.full:
@@ -108,6 +110,20 @@ class ValidationPool:
             except BrokenProcessPool:
                 log.error("a validation worker died; restarting the pool")
                 if self._executor is executor:
-                    executor.shutdown(wait=False, cancel_futures=True)
                     self._executor = self._new_executor()
+                    await anyio.to_thread.run_sync(_stop_executor, executor)
                 raise WorkerCrashed() from None
+
+
+def _stop_executor(executor: ProcessPoolExecutor, grace: float = 5.0) -> None:
+    """Shut the pool down without leaving workers behind: a job still running is not waited for."""
+    procs = list((getattr(executor, "_processes", None) or {}).values())
+    executor.shutdown(wait=False, cancel_futures=True)
+    for p in procs:
+        if p.is_alive():
+            p.terminate()
+    for p in procs:
+        p.join(grace)
+        if p.is_alive():
+            p.kill()
+            p.join(grace)

@@ -64,6 +64,21 @@ def check_config(config: dict) -> None:
     resolve(LintConfig(**config))
 
 
+def worker_init(parent_pid: int) -> None:
+    """In each pool process: exit as soon as the server process is gone (even after a SIGKILL),
+    so no worker is ever left behind."""
+    import os
+    import threading
+    import time
+
+    def watch() -> None:
+        while os.getppid() == parent_pid:
+            time.sleep(1.0)
+        os._exit(0)
+
+    threading.Thread(target=watch, name="md5lint-parent-watch", daemon=True).start()
+
+
 def warm_up() -> bool:
     """Import the engine and build the rule catalogue once in a fresh worker."""
     from rules import registry
