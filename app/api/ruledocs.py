@@ -92,7 +92,7 @@ def markdown_to_html(text: str) -> str:
             out.append(f"<pre><code{cls}>{html.escape(chr(10).join(body))}</code></pre>")
         elif stripped.startswith("#"):
             flush()
-            level = min(6, len(stripped) - len(stripped.lstrip("#")) + 1)
+            level = min(6, len(stripped) - len(stripped.lstrip("#")))
             out.append(f"<h{level}>{_inline(stripped.lstrip('#').strip())}</h{level}>")
         elif stripped.startswith("|"):
             if para or items:
