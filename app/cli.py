@@ -78,9 +78,9 @@ def build_parser() -> argparse.ArgumentParser:
     one.add_argument("--format", choices=("text", "json", "markdown"), default="text")
 
     s = sub.add_parser("serve", help="run the REST service (uvicorn app.main:app)")
-    s.add_argument("--host", default="127.0.0.1")
-    s.add_argument("--port", type=int, default=8000)
-    s.add_argument("--workers", type=int, default=1)
+    s.add_argument("--host", default=None, help="interface to bind (default: MD5LINT_HOST, else 127.0.0.1)")
+    s.add_argument("--port", type=int, default=None, help="TCP port (default: MD5LINT_PORT, else 8000)")
+    s.add_argument("--workers", type=int, default=None, help="server processes (default: MD5LINT_WORKERS, else 1)")
     return p
 
 
@@ -355,7 +355,10 @@ def cmd_serve(args) -> int:
         import uvicorn
     except ImportError:
         raise UsageError("`md5lint serve` needs uvicorn (pip install uvicorn)") from None
-    uvicorn.run("app.main:app", host=args.host, port=args.port, workers=args.workers)
+    from app.settings import get_settings
+    settings = get_settings()
+    uvicorn.run("app.main:app", host=args.host or settings.host, port=args.port or settings.port,
+                workers=args.workers or settings.workers)
     return 0
 
 
@@ -364,7 +367,7 @@ COMMANDS = {"check": cmd_check, "rules": cmd_rules, "rule": cmd_rule, "serve": c
 
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the console script; returns the exit code (also via SystemExit)."""
-    if argv is None:
+    if argv is None and sys.argv[1:2] == ["check"]:
         # a short-lived process: no cyclic garbage collection while the modules are imported
         # (tens of ms at start-up, the pre-commit case); app.jobs.run turns it back on.
         import gc
