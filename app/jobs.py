@@ -185,25 +185,22 @@ def _rc(key: int):
 
 def run_group(group: Group):
     """Check one group (in a worker or in-process): [(index, FileReport)]."""
-    from app import suppressions
     from app.service import InputFile, check_files
     from rules import registry
     rc = _rc(group.settings_key)
     settings = _STATE["settings"][group.settings_key]
-    inputs, datas = [], []
+    inputs = []
     for it in group.items:
         data = it.data
         if data is None:
             with open(it.disk, "rb") as fh:
                 data = fh.read()
-        datas.append(data)
         inputs.append(InputFile(path=it.path, data=data, kind=it.kind))
-    reports = check_files(inputs, rc, mesh=group.mesh, disk=True)
+    reports = check_files(inputs, rc, mesh=group.mesh, disk=True,
+                          inline_suppressions=_STATE.get("inline", True))
     out = []
-    for it, data, fr in zip(group.items, datas, reports):
+    for it, fr in zip(group.items, reports):
         kept, n = list(fr.diagnostics), 0
-        if _STATE.get("inline", True):
-            kept, n = suppressions.apply(kept, data, rc=rc)
         ignored = settings.ignored_for(it.path)
         if ignored:
             before = len(kept)

@@ -37,13 +37,16 @@ def check_one(f: InputFile, rc: ResolvedConfig) -> Checked:
 
 
 def check_files(files: list[InputFile], config: LintConfig | ResolvedConfig | None = None,
-                *, mesh: str | None = None, disk: bool | None = None) -> list[FileReport]:
+                *, mesh: str | None = None, disk: bool | None = None,
+                inline_suppressions: bool = True) -> list[FileReport]:
     """Check files together: each alone, then every anim against the mesh it pairs with.
 
     ``mesh`` names (by path) the md5mesh every anim is checked against; otherwise pairing is
     automatic (see app.pairing). ``disk`` says the paths are real files whose folders may be
     searched for .def files and referenced models (the CLI passes True; the REST service passes
     False and never reads the disk; None lets pairing decide from the inputs).
+    ``inline_suppressions`` applies each file's ``// md5lint: ignore[...]`` comments (and reports
+    unused ones as MD901), the same way for the CLI and the REST service.
     """
     rc = config if isinstance(config, ResolvedConfig) else resolve(config)
     checked = [check_one(f, rc) for f in files]
@@ -51,7 +54,14 @@ def check_files(files: list[InputFile], config: LintConfig | ResolvedConfig | No
 
     pairing.apply(checked, rc, explicit_mesh=mesh, disk=disk)
     for c in checked:
-        c.report.diagnostics[:] = finish(c.report.diagnostics, rc.max_diagnostics)
+        diags = c.report.diagnostics
+        if inline_suppressions:
+            from app import suppressions
+
+            diags, n = suppressions.apply(list(diags), c.file.data, rc=rc, source=c.doc.source,
+                                          offsets=c.doc.directive_offsets)
+            c.report.suppressed += n
+        c.report.diagnostics[:] = finish(diags, rc.max_diagnostics)
     return [c.report for c in checked]
 
 

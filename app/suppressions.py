@@ -40,21 +40,28 @@ class Directive:
         return self.file_level or line in (self.line, self.line + 1)
 
 
-def parse(data: bytes, source=None) -> list[Directive]:
-    """All suppression directives of a file (fast path: files without ``md5lint:`` have none)."""
-    if b"md5lint:" not in data:
+def parse(data: bytes, source=None, offsets: list[int] | None = None) -> list[Directive]:
+    """All suppression directives of a file (fast path: files without ``md5lint:`` have none).
+
+    ``offsets``: where the reader saw ``//`` comments mentioning ``md5lint:`` (it lexes every
+    comment), which saves scanning the bytes."""
+    if offsets is not None:
+        spans = [(o, _line_end(data, o)) for o in offsets]
+    elif b"md5lint:" not in data:
+        return []
+    else:
+        spans = [(m.start(), m.end()) for m in _SCAN.finditer(data) if m.group().startswith(b"//")]
+    if not spans:
         return []
     if source is None:
         from schemas.source import SourceMap
         source = SourceMap(data)
     out: list[Directive] = []
-    for m in _SCAN.finditer(data):
-        if not m.group().startswith(b"//"):
-            continue
-        d = _DIRECTIVE.match(data, m.start(), m.end())
+    for start, end in spans:
+        d = _DIRECTIVE.match(data, start, end)
         if not d:
             continue
-        line, _ = source.line_col(m.start())
+        line, _ = source.line_col(start)
         directive = Directive(file_level=d.group(1) == b"ignore-file", line=line)
         for e in _ENTRY.finditer(data, d.start(2), d.end(2)):
             directive.entries.append(Entry(e.group().decode("ascii", "replace"), e.start(), e.end()))
@@ -62,13 +69,18 @@ def parse(data: bytes, source=None) -> list[Directive]:
     return out
 
 
+def _line_end(data: bytes, start: int) -> int:
+    end = data.find(b"\n", start)
+    return len(data) if end < 0 else end
+
+
 def apply(diagnostics: list[Diagnostic], data: bytes, *, rc=None, source=None,
-          report_unused: bool = True) -> tuple[list[Diagnostic], int]:
+          report_unused: bool = True, offsets: list[int] | None = None) -> tuple[list[Diagnostic], int]:
     """Drop suppressed diagnostics; add MD901 for unused entries. Returns (kept, suppressed count).
 
     ``rc`` (rules.engine.ResolvedConfig) decides whether MD901 is enabled and at which severity.
     """
-    directives = parse(data, source)
+    directives = parse(data, source, offsets)
     if not directives:
         return diagnostics, 0
     from rules import registry

@@ -44,6 +44,9 @@ class Document(BaseModel):
     variant_issues: list[ReaderIssue] = Field(default_factory=list)  # structure of a v6 file, on request
     complete: bool = False          # the grammar was read to its end
     tail_offset: int | None = None  # first byte of content the engine ignores after the last block
+    # offsets of the '//' comments that mention "md5lint:" (suppression directives); None when the
+    # whole file was not lexed (then a consumer must scan the bytes itself)
+    directive_offsets: list[int] | None = None
 
 
 class Mesh(BaseModel):

@@ -87,6 +87,7 @@ class Lexer:
         self.record = record
         self.issues: list[tuple[str, str, int, int]] = []
         self.nuls: list[int] = []
+        self.directives: list[int] = []   # offsets of '//' comments that mention "md5lint:"
         self._peeked: Tok | None = None
 
     def issue(self, rule: str, msg: str, start: int, end: int):
@@ -112,7 +113,11 @@ class Lexer:
             m = match(data, pos, end)
             g = m.lastgroup
             self.pos = m.end()
-            if g == "ws" or g == "lc":
+            if g == "ws":
+                continue
+            if g == "lc":
+                if data.find(b"md5lint:", pos, self.pos) >= 0:
+                    self.directives.append(pos)
                 continue
             if g == "bc":
                 close = data.find(b"*/", pos + 2, end)

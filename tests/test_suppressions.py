@@ -108,3 +108,16 @@ def test_md901_doc_examples_through_the_cli(tmp_path):
     files = json.loads(r.stdout)["files"]
     assert {d["rule"] for d in files[0]["diagnostics"]} == {"unused-suppression"}
     assert files[1]["diagnostics"] == []
+
+
+def test_reader_directive_offsets_find_the_same_directives():
+    """The reader records every '//' comment naming md5lint:; parsing those equals scanning the bytes."""
+    from app.suppressions import parse
+    from schemas.reader import read
+    data = (b'MD5Version 10 // md5lint: ignore-file[degenerate-triangle]\ncommandline "// md5lint: ignore[x]"\n'
+            b'numJoints 1 // md5lint: ignore[MD4] -- reason\nnumMeshes 0\njoints {\n"a" -1 ( 0 0 0 ) ( 0 0 0 )\n}\n')
+    doc = read(data, "md5mesh")
+    assert len(doc.directive_offsets) == 2   # the one inside the string is not a comment
+    by_offsets = [(d.file_level, d.line, [e.selector for e in d.entries]) for d in parse(data, doc.source, doc.directive_offsets)]
+    by_scan = [(d.file_level, d.line, [e.selector for e in d.entries]) for d in parse(data)]
+    assert by_offsets == by_scan == [(True, 1, ["degenerate-triangle"]), (False, 3, ["MD4"])]

@@ -28,32 +28,19 @@ def validate(files: list[tuple[str, bytes, str | None]], config: dict, mesh: str
              fail_on: str) -> bytes:
     """Check ``files`` (name, data, forced kind) together; return the report JSON with verdict.
 
-    The same steps as ``md5lint check --isolated --format json``: one ``check_files`` call, then
-    the inline ``// md5lint: ignore[...]`` suppressions (and MD901) of each file.
+    The same steps as ``md5lint check --isolated --format json``: one ``check_files`` call, which
+    also applies the inline ``// md5lint: ignore[...]`` suppressions (and MD901) of each file.
     """
     from app.service import InputFile, check_files, make_report
     from rules.config import LintConfig
-    from rules.engine import finish, resolve
+    from rules.engine import resolve
 
     rc = resolve(LintConfig(**config))
     inputs = [InputFile(path=name, data=data, kind=kind) for name, data, kind in files]
     reports = check_files(inputs, rc, mesh=mesh, disk=False)
-    _apply_inline_suppressions(reports, [data for _, data, _ in files], rc, finish)
     report = make_report(reports).model_dump(mode="json")
     report["verdict"] = verdict(report, fail_on)
     return json.dumps(report, ensure_ascii=False, separators=(",", ":")).encode()
-
-
-def _apply_inline_suppressions(reports, datas, rc, finish) -> None:
-    try:
-        from app import suppressions
-    except ImportError:   # suppressions not available in this build
-        return
-    for fr, data in zip(reports, datas):
-        kept, n = suppressions.apply(list(fr.diagnostics), data, rc=rc)
-        if n or len(kept) != len(fr.diagnostics):
-            fr.diagnostics[:] = finish(kept)
-        fr.suppressed += n
 
 
 def check_config(config: dict) -> None:

@@ -83,6 +83,7 @@ def finish(r: Reader, doc, body_read: bool = True):
             break
     for rule, msg, s, e in r.lx.issues:
         r.issue(rule, msg, s, e, "")
+    doc.directive_offsets = sorted(set(r.lx.directives))   # numpy-read row sections hold no comments
     if any(i.rule == "unterminated-comment" for i in r.issues):
         # the comment ate the rest of the file: the end-of-file diagnostic is its consequence
         r.issues = [i for i in r.issues if i.rule != "unexpected-eof"]
