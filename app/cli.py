@@ -263,6 +263,11 @@ def cmd_check(args) -> int:
     report = make_report(reports)
     _emit(args, report, items, outputs)
 
+    crashed = [fr.path for fr in reports if any(d.code == "MD902" for d in fr.diagnostics)]
+    if crashed:   # a check crashed: the run is an internal failure, never a success
+        print(f"md5lint: internal error: a check failed on {', '.join(crashed)} (see MD902 above); "
+              "please report this bug", file=sys.stderr)
+        return 2
     failed = False
     for it, fr in zip(items, reports):
         threshold = RANK[settings_list[it.settings_key].effective_fail_on]

@@ -67,17 +67,39 @@ def _diagnostic(r: Rule, f: Finding, doc: Document, level: str) -> Diagnostic:
                       end_column=span.end_column, path=f.path)
 
 
+INTERNAL_ERROR = "MD902"
+
+
 def run_rules(ctx: LintContext, rc: ResolvedConfig, target: str) -> list[Diagnostic]:
+    """Run every selected rule for ``target``. A rule that raises loses only its own findings:
+    the failure is reported as MD902 internal-error and the other rules still run."""
     doc = ctx.doc
     out: list[Diagnostic] = []
     for r in rc.rules:
-        if target not in r.targets:
+        if target not in r.targets or r.code == INTERNAL_ERROR:
             continue
         default = r.default_severity(doc.kind)
-        for f in r.check(ctx, rc.options[r.code]):
-            level = rc.severity.get(r.code) or f.severity or default
-            out.append(_diagnostic(r, f, doc, level))
+        found: list[Diagnostic] = []
+        try:
+            for f in r.check(ctx, rc.options[r.code]):
+                level = rc.severity.get(r.code) or f.severity or default
+                found.append(_diagnostic(r, f, doc, level))
+        except Exception as e:  # noqa: BLE001 - a bug in one check must not lose the report
+            found = [_internal_error(r, e, rc)]
+        out.extend(found)
     return out
+
+
+def _internal_error(failed: Rule, e: Exception, rc: ResolvedConfig) -> Diagnostic:
+    meta = registry.get(INTERNAL_ERROR)
+    text = f"{type(e).__name__}: {e}"
+    if len(text) > 200:
+        text = text[:197] + "..."
+    return Diagnostic(code=INTERNAL_ERROR, rule=meta.name if meta else "internal-error",
+                      severity=rc.severity.get(INTERNAL_ERROR, "error"),
+                      message=f"Check {failed.name} failed on this file ({text}); the file was not fully "
+                              "checked. Please report this bug with the file",
+                      line=1, column=1, end_line=1, end_column=2, path="")
 
 
 def finish(diags: Iterable[Diagnostic], max_diagnostics: int = 0) -> list[Diagnostic]:
