@@ -188,6 +188,7 @@ def _equal_pairs(pairs):
 def _slow(data, kind, monkeypatch):
     with monkeypatch.context() as m:
         m.setattr(base, "FAST_MIN_BYTES", 1 << 62)
+        m.setattr(base.fast, "parse_named_records", lambda *a: None)
         from schemas.reader import anim
         m.setattr(anim, "FAST_MIN_BYTES", 1 << 62)
         return read(data, kind)
@@ -238,3 +239,20 @@ def test_source_map_counting_and_index_agree(data):
     indexed.line_starts  # build the index first
     for off in range(len(data) + 1):
         assert counted.line_col(off) == indexed.line_col(off)
+
+
+@pytest.mark.parametrize("joint_line", [
+    b'\t"origin" -1 ( 0 0 0 ) ( -0.5 -0.5 -0.5 )\t\t// } brace in a comment',
+    b'\t"ori}gin" -1 ( 0 0 0 ) ( -0.5 -0.5 -0.5 )',
+    b'\torigin -1 ( 0 0 0 ) ( -0.5 -0.5 -0.5 )',
+    b'\t"origin" -1 (0 0 0) (-0.5 -0.5 -0.5) /* block */',
+    b'\t"origin" -1 ( 0 0 0 ) ( -0.5 -0.5 -0.5 ) "extra"',
+    b'\t"origin" -01 ( 0 0 0 ) ( -0.5 -0.5 -0.5 )',
+])
+def test_named_fast_path_equals_token_path(joint_line, monkeypatch):
+    data = MESH.replace(b'\t"origin" -1 ( 0 0 0 ) ( -0.5 -0.5 -0.5 )\t\t//', joint_line, 1)
+    assert data != MESH
+    fast_doc, slow_doc = read(data, "md5mesh"), _slow(data, "md5mesh", monkeypatch)
+    _equal_docs(fast_doc, slow_doc)
+    assert fast_doc.joints.names == slow_doc.joints.names
+    assert [(i.rule, i.start) for i in fast_doc.issues] == [(i.rule, i.start) for i in slow_doc.issues]

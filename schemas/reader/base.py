@@ -46,7 +46,8 @@ class Reader:
     def advance(self) -> Tok:
         t = self.tok
         self.prev_end = t.end
-        self.required_end = max(self.required_end, t.end)
+        if t.end > self.required_end:
+            self.required_end = t.end
         self.tok = self.lx.next()
         return t
 
@@ -214,9 +215,13 @@ class Reader:
         start = self.tok.start
         if self.at_eof():
             return np.zeros((0, nnum)), np.zeros(0, np.int64)
+        data = self.data
         if names is None and L_NAME not in layout:
             end = self._section_end(start, terminators)
-            if end - start >= FAST_MIN_BYTES:
+            # the terminator found by byte search is a real token only if no comment or string
+            # could hide it: such sections are read token by token
+            if end - start >= FAST_MIN_BYTES and data.find(b"/", start, end) < 0 \
+                    and data.find(b'"', start, end) < 0:
                 fl = tuple(FAST_CLASS[x] for x in layout)
                 kwb = keyword.encode() if keyword else None
                 vals, offs = [], []
@@ -224,6 +229,18 @@ class Reader:
                     self._fast_or_slow(lo, hi, fl, kwb, layout, keyword, path, vals, offs)
                 self.seek(end)
                 return self._stack(vals, offs, nnum)
+        elif names is not None and L_NAME in layout:
+            end = self._section_end(start, terminators)
+            line = data.rfind(b"\n", start, end) + 1
+            # exporters' joints/hierarchy: one quoted-name record per line, '//' comments after it;
+            # the '}' found by byte search must not sit in a comment, string or block comment
+            if data.find(b"/*", start, end) < 0 and data.find(b"/", max(line, start), end) < 0 \
+                    and data.find(b'"', max(line, start), end) < 0:
+                got = fast.parse_named_records(data, start, end, layout)
+                if got is not None:
+                    names.extend(got[0])
+                    self.seek(end)
+                    return got[1], got[2]
         vals, offs = [], []
         self._slow_rows(layout, keyword, path, vals, offs, names, None)
         return self._stack(vals, offs, nnum)

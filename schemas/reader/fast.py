@@ -238,3 +238,71 @@ def parse_frames(data: bytes, lo: int, hi: int):
     values = nums[mask]
     starts = np.concatenate(([0], np.cumsum(counts))).astype(np.int64)
     return numbers, (st[kw] + lo).astype(np.int64), (st[opens] + lo).astype(np.int64), starts, values
+
+
+# ---- named records (joints, hierarchy): one record per line, checked by a regex per line --------
+import re  # noqa: E402
+
+_NUM_RE = rb"-?(?!0\d)(?:\d+(?:\.\d*)?|\.\d+)(?:e[-+]?\d+)?"
+_GAP = rb"(?:[ \t]*(?://[^\n]*)?\r?\n)*"          # blank and comment-only lines between records
+_LINE_RES: dict[tuple, re.Pattern] = {}
+
+
+def _line_re(layout: tuple[str, ...]) -> re.Pattern:
+    """A line holding exactly one record of ``layout`` ("name", "num", "(", ")") and an optional
+    trailing // comment. Names must be quoted (no string concatenation, no path-like names)."""
+    pat = _LINE_RES.get(layout)
+    if pat is None:
+        parts = []
+        for i, el in enumerate(layout):
+            if el == "name":
+                tok = rb'"([^"\r\n\x00]*)"'
+            elif el == "num":
+                tok = b"(" + _NUM_RE + b")"
+            else:
+                tok = re.escape(el.encode())
+            parts.append(tok)
+        body = b""
+        for i, tok in enumerate(parts):
+            if i:
+                punct = layout[i] in ("(", ")") or layout[i - 1] in ("(", ")")
+                body += rb"[ \t]*" if punct else rb"[ \t]+"
+            body += tok
+        pat = re.compile(_GAP + rb"[ \t]*(" + body + rb")[ \t]*(?://[^\n]*)?(?:\r?\n|$)")
+        _LINE_RES[layout] = pat
+    return pat
+
+
+def parse_named_records(data: bytes, lo: int, hi: int, layout: tuple[str, ...]):
+    """Records with a quoted name, one per line (the exporters' layout), read line by line with a
+    regex that admits exactly what the engine's lexer reads the same way. Returns
+    (names, values (rows, nums), offsets) or None when any line is not of that form."""
+    pat = _line_re(layout)
+    nnum = layout.count("num")
+    names: list[str] = []
+    rows: list[list[float]] = []
+    offs: list[int] = []
+    pos = lo
+    while pos < hi:
+        m = pat.match(data, pos, hi)
+        if m is None:
+            rest = data[pos:hi]
+            if rest.strip(b" \t\r\n") == b"" or _only_comments(rest):
+                break
+            return None
+        g = m.groups()
+        names.append(g[1].decode("utf-8", "replace"))
+        vals = [float(x) for x in g[2:]]
+        if len(vals) != nnum:
+            return None
+        rows.append(vals)
+        offs.append(m.start(1))
+        pos = m.end()
+    values = np.asarray(rows, dtype=np.float64).reshape(len(rows), nnum)
+    if not np.isfinite(values).all():
+        return None
+    return names, values, np.asarray(offs, dtype=np.int64)
+
+
+def _only_comments(rest: bytes) -> bool:
+    return all(not ln.strip() or ln.strip().startswith(b"//") for ln in rest.splitlines())
