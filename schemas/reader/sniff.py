@@ -22,10 +22,11 @@ def kind_from_name(name: str | None) -> str | None:
 
 def sniff_kind(data: bytes) -> str:
     head = data[:65536]
-    if _CAMERA.search(head):
-        return "md5camera"
-    if _ANIM.search(head):
-        return "md5anim"
-    if _MESH.search(head):
-        return "md5mesh"
+    for kind, pattern, words in (("md5camera", _CAMERA, (b"numCuts", b"cuts")),
+                                 ("md5anim", _ANIM, (b"numAnimatedComponents", b"hierarchy", b"baseframe",
+                                                     b"numchannels")),
+                                 ("md5mesh", _MESH, (b"numMeshes", b"joints", b"numbones", b"nummeshes"))):
+        # a cheap substring test first; the word-boundary regex only where a keyword may be
+        if any(w in head for w in words) and pattern.search(head):
+            return kind
     return "unknown"
