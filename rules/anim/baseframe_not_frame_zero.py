@@ -2,9 +2,11 @@
 
 What it does
 ------------
-For every animated ``hierarchy`` joint whose span is valid, compares each animated component of
-``frame 0`` with the same component of the ``baseframe`` and reports, once per file, the joints
-where they differ by more than ``tolerance``: how many, the first one and the largest difference.
+For every animated ``hierarchy`` joint whose span is valid, compares the pose of ``frame 0``
+(the baseframe with frame 0's components applied) with the ``baseframe``: each animated
+translation component, and the orientation as a rotation (``q`` and ``-q`` are the same rotation,
+which matters when w is near 0). It reports, once per file, the joints that differ by more than
+``tolerance``: how many, and the first one with what moved or by how many degrees it turned.
 
 Why it matters
 --------------
@@ -128,19 +130,35 @@ def check(ctx: LintContext, options: Options) -> Iterator[Finding]:
     # position of each set bit's value in frame 0: start + number of set bits before it
     pos = sp.start[:n, None] + np.cumsum(bits, axis=1) - 1
     base = d.baseframe.values[:n]                       # x y z qx qy qz: the bit order
-    diff = np.zeros(bits.shape)
-    diff[bits] = np.abs(frame0[pos[bits]] - base[bits])
+    pose0 = base.copy()                                 # frame 0 = baseframe with its components applied
+    pose0[bits] = frame0[pos[bits]]
     with np.errstate(invalid="ignore"):
-        off = diff > options.tolerance
-    joints = np.flatnonzero(off.any(axis=1))
+        moved = np.abs(pose0[:, :3] - base[:, :3])
+        moved = np.where(bits[:, :3], moved, 0.0)
+        # orientations compared as rotations: q and -q are the same rotation (it matters when w ~ 0)
+        q0, q1 = _quat(base[:, 3:]), _quat(pose0[:, 3:])
+        turn = np.minimum(np.linalg.norm(q0 - q1, axis=1), np.linalg.norm(q0 + q1, axis=1))
+        turn = np.where(bits[:, 3:].any(axis=1), turn, 0.0)
+        off = (moved > options.tolerance).any(axis=1) | (turn > options.tolerance)
+    joints = np.flatnonzero(off)
     if not joints.size:
         return
     i = int(joints[0])
-    k = int(np.argmax(np.where(off[i], diff[i], -1)))
     h, b = d.hierarchy, d.baseframe
+    if (moved[i] > options.tolerance).any():
+        k = int(np.argmax(moved[i]))
+        what = f"{BIT_NAMES[k]} {base[i, k]:.6g} in the baseframe vs {pose0[i, k]:.6g} in frame 0"
+    else:
+        k = 3 + int(np.argmax(np.abs(pose0[i, 3:] - base[i, 3:])))
+        dot = min(1.0, abs(float(np.dot(q0[i], q1[i]))))
+        what = f"orientation turned by {np.degrees(2 * np.arccos(dot)):.3g} degrees"
     yield Finding(f"The baseframe differs from frame 0 for {plural(joints.size, 'animated joint')} (first: "
-                  f"{joint_label(h.names, i)}, {BIT_NAMES[k]} {base[i, k]:.6g} in the baseframe vs "
-                  f"{frame0[pos[i, k]]:.6g} in frame 0; largest difference {np.nanmax(diff):.6g} > "
-                  f"{options.tolerance:g})",
+                  f"{joint_label(h.names, i)}, {what}; tolerance {options.tolerance:g})",
                   start=int(b.offsets[i]), token=b.TOKENS[("x", "y", "z", "qx", "qy", "qz")[k]],
                   path=b.row_path(i))
+
+
+def _quat(xyz: np.ndarray) -> np.ndarray:
+    """Unit quaternions (x, y, z, w) with the file's convention w = -sqrt(1 - x²-y²-z²)."""
+    w = -np.sqrt(np.clip(1.0 - (xyz * xyz).sum(axis=1), 0.0, None))
+    return np.concatenate([xyz, w[:, None]], axis=1)
