@@ -67,7 +67,8 @@ class ValidationPool:
     async def start(self) -> None:
         if self.mode == "process":
             self._executor = self._new_executor()
-            self._sem = asyncio.Semaphore(self.max_concurrent)
+            # two jobs per worker in the executor: the next one is already there when a worker frees up
+            self._sem = asyncio.Semaphore(2 * self.max_concurrent)
             loop = asyncio.get_running_loop()
             # one warm-up job per worker so every process has imported the engine
             await asyncio.gather(*(loop.run_in_executor(self._executor, work.warm_up)
@@ -100,7 +101,8 @@ class ValidationPool:
         if self._executor is None:
             self._executor = self._new_executor()
         if self._sem is None:
-            self._sem = asyncio.Semaphore(self.max_concurrent)
+            # two jobs per worker in the executor: the next one is already there when a worker frees up
+            self._sem = asyncio.Semaphore(2 * self.max_concurrent)
         # The semaphore keeps waiting jobs (and their uploads) here rather than in the executor's
         # queue, so a job whose client gave up is dropped before it costs any CPU.
         async with self._sem:
