@@ -119,14 +119,18 @@ def check(ctx: LintContext, options: NoOptions) -> Iterator[Finding]:
     for block, label in _row_blocks(doc):
         if not len(block) or not block.INT_FIELDS:
             continue
-        vals = block.cols(*block.INT_FIELDS)
-        with np.errstate(invalid="ignore"):
-            frac = np.isfinite(vals) & (vals != np.trunc(vals))
-        rows, cols = np.nonzero(frac)
-        if not rows.size:
+        found = []
+        for c, field in enumerate(block.INT_FIELDS):
+            col = block.col(field)                 # a view: no copy of the block
+            with np.errstate(invalid="ignore"):
+                rows = np.flatnonzero(col != np.trunc(col))   # NaN (unreadable) != NaN: filtered below
+            found.extend((int(i), c) for i in rows if np.isfinite(col[i]))
+        if not found:
             continue
+        found.sort()
+        vals = block.cols(*block.INT_FIELDS)
         ends = np.append(block.offsets[1:], block.end)
-        for i, c in zip(rows.tolist(), cols.tolist()):
+        for i, c in found:
             v = float(vals[i, c])
             if v < 0 and reported(int(block.offsets[i]), int(ends[i])):
                 continue

@@ -97,7 +97,10 @@ def check_int_fields(r: Reader, block) -> None:
 
     for f in block.INT_FIELDS:
         v = block.col(f)
-        bad = np.flatnonzero((v < 0) & (v != np.trunc(v)))
+        neg = v < 0
+        if not neg.any():      # the common case: only parent -1 and friends are negative
+            continue
+        bad = np.flatnonzero(neg & (v != np.trunc(v)))
         for i in bad[:1000]:
             from schemas.lexer import locate_token
             s, e = locate_token(r.data, int(block.offsets[i]), block.TOKENS[f])
