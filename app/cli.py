@@ -47,7 +47,8 @@ def build_parser() -> argparse.ArgumentParser:
     c.add_argument("paths", nargs="*", metavar="PATH", help="files or folders (default: .); - for stdin")
     c.add_argument("--stdin-filename", metavar="NAME", help="name (and so kind) of the stdin input")
     c.add_argument("--mesh", metavar="MESH", help="check every given md5anim against this md5mesh")
-    c.add_argument("--format", choices=FORMAT_NAMES, default="text", help="console output format")
+    c.add_argument("--format", choices=FORMAT_NAMES, default=None,
+                   help="console output format (default: text; github when GITHUB_ACTIONS=true)")
     c.add_argument("--output", action="append", default=[], metavar="FORMAT:PATH",
                    help="also write FORMAT to PATH (repeatable), e.g. sarif:md5lint.sarif")
     c.add_argument("--statistics", action="store_true", help="print counts per rule instead of findings")
@@ -300,7 +301,15 @@ def _emit(args, report, items, outputs) -> None:
                 fh.write(text)
         except OSError as e:
             raise UsageError(f"--output: cannot write {path}: {e}") from None
-    _write_stdout(render(args.format, ctx))
+    _write_stdout(render(console_format(args.format), ctx))
+
+
+def console_format(chosen: str | None) -> str:
+    """The console format: the one asked for, else workflow annotations inside GitHub Actions
+    (as yamllint does), else text."""
+    if chosen:
+        return chosen
+    return "github" if os.environ.get("GITHUB_ACTIONS") == "true" else "text"
 
 
 def _write_stdout(text: str) -> None:
