@@ -1,7 +1,7 @@
 - id: md5lint
   name: md5lint (id Tech 4 MD5 models)
   description: Validate and lint .md5mesh, .md5anim and .md5camera files.
-  entry: md5lint check
+  entry: md5lint check --force-exclude
   language: python
   files: \.md5(mesh|anim|camera)$
   # one invocation sees a mesh and its anims together (pair rules); md5lint parallelises itself

@@ -52,6 +52,9 @@ def build_parser() -> argparse.ArgumentParser:
     c.add_argument("--output", action="append", default=[], metavar="FORMAT:PATH",
                    help="also write FORMAT to PATH (repeatable), e.g. sarif:md5lint.sarif")
     c.add_argument("--statistics", action="store_true", help="print counts per rule instead of findings")
+    c.add_argument("--force-exclude", action="store_true",
+                   help="apply the configuration's exclude globs to files named on the command line too "
+                        "(as pre-commit passes them)")
     c.add_argument("--fail-on", choices=("error", "warning", "info", "never"),
                    help="lowest severity that makes the exit code 1 (default: error)")
     c.add_argument("--select", action="append", metavar="RULES",
@@ -92,7 +95,7 @@ def _collect(args) -> list:
     items: list[Item] = []
     seen: set[str] = set()
 
-    def add(path: str, kind=None):
+    def add(path: str, kind=None, explicit: bool = True):
         key = os.path.realpath(path)
         if key in seen:
             return
@@ -101,7 +104,7 @@ def _collect(args) -> list:
             size = os.path.getsize(path)
         except OSError:
             size = 0
-        items.append(Item(index=len(items), path=path, disk=path, kind=kind, size=size))
+        items.append(Item(index=len(items), path=path, disk=path, kind=kind, size=size, explicit=explicit))
 
     paths = list(args.paths)
     if args.mesh:
@@ -120,7 +123,7 @@ def _collect(args) -> list:
             continue
         if os.path.isdir(raw):
             for f in walk(raw):
-                add(os.path.normpath(f))
+                add(os.path.normpath(f), explicit=False)
         elif os.path.isfile(raw):
             add(raw if not raw.startswith("./") else os.path.normpath(raw), sniff_file(raw))
         else:
@@ -229,8 +232,15 @@ def cmd_check(args) -> int:
         return _show_settings(args, disc, cli)
     items = _collect(args)
     cache: dict = {}
+    kept = []
     for it in items:
-        it.settings_key, _ = _layer(disc, cli, it.path if it.disk or it.path != "-" else None, cache, args)
+        it.settings_key, s = _layer(disc, cli, it.path if it.disk or it.path != "-" else None, cache, args)
+        # `exclude` skips files found in folders; named files too with --force-exclude (pre-commit)
+        if it.disk and s.excludes(it.path) and (not it.explicit or args.force_exclude):
+            continue
+        it.index = len(kept)
+        kept.append(it)
+    items = kept
     ordered = sorted(cache.values(), key=lambda t: t[0])
     settings_list = [s for _, s, _ in ordered]
     resolved = {i: rc for i, _, rc in ordered}

@@ -46,6 +46,7 @@ class Item:
     kind: str | None = None
     settings_key: int = 0       # index into the run's settings list
     size: int = 0
+    explicit: bool = True       # named on the command line (not found by walking a folder)
 
 
 @dataclass

@@ -22,7 +22,7 @@ CONFIG_NAMES = ("md5lint.toml", ".md5lint.toml", "pyproject.toml")
 LEVELS = ("error", "warning", "info")
 FAIL_ON = ("error", "warning", "info", "never")
 KEYS = ("select", "extend-select", "ignore", "per-file-ignores", "severity", "fail-on",
-        "max-diagnostics-per-file", "rules")
+        "max-diagnostics-per-file", "rules", "exclude")
 
 
 class SettingsError(ValueError):
@@ -38,6 +38,7 @@ class Settings:
     extend_select: tuple[str, ...] = ()
     ignore: tuple[str, ...] = ()
     per_file_ignores: tuple[tuple[str, tuple[str, ...]], ...] = ()
+    exclude: tuple[str, ...] = ()   # globs of files or folders not to check (relative to root)
     severity: tuple[tuple[str, str], ...] = ()
     fail_on: str | None = None
     max_diagnostics_per_file: int | None = None
@@ -78,6 +79,18 @@ class Settings:
     def cap(self) -> int:
         return self.max_diagnostics_per_file or 0
 
+    def excludes(self, file_path: str) -> bool:
+        """True when an ``exclude`` glob matches the file, its name, or one of its folders."""
+        if not self.exclude:
+            return False
+        parts = _relative(file_path, self.root).split("/")
+        candidates = ["/".join(parts[:i]) for i in range(1, len(parts) + 1)] + [parts[-1]]
+        for pattern in self.exclude:
+            pat = pattern[2:] if pattern.startswith("./") else pattern.rstrip("/")
+            if any(fnmatch.fnmatchcase(c, pat) for c in candidates):
+                return True
+        return False
+
     def ignored_for(self, file_path: str) -> tuple[str, ...]:
         """Selectors that per-file-ignores disable for one file (matched relative to root)."""
         if not self.per_file_ignores:
@@ -99,6 +112,7 @@ class Settings:
             "extend-select": list(self.extend_select),
             "ignore": list(self.ignore),
             "per-file-ignores": {p: list(s) for p, s in self.per_file_ignores},
+            "exclude": list(self.exclude),
             "severity": dict(self.severity),
             "fail-on": self.effective_fail_on,
             "max-diagnostics-per-file": self.cap,
@@ -169,6 +183,11 @@ def parse_table(table: dict[str, Any], source: Path | None, origin: str | None =
         kw["extend_select"] = _selectors(table["extend-select"], "extend-select", origin)
     if "ignore" in table:
         kw["ignore"] = _selectors(table["ignore"], "ignore", origin)
+    if "exclude" in table:
+        ex = table["exclude"]
+        if not isinstance(ex, list) or not all(isinstance(g, str) and g for g in ex):
+            raise SettingsError(f"{origin}: exclude must be a list of glob strings")
+        kw["exclude"] = tuple(ex)
     if "per-file-ignores" in table:
         pfi = table["per-file-ignores"]
         if not isinstance(pfi, dict):
