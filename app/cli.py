@@ -208,7 +208,9 @@ def _cap(fr, cap: int) -> None:
         before[d.severity] -= 1
     fr.diagnostics[:] = kept
     fr.truncated = True
-    fr.omitted = {k: v for k, v in before.items() if v}
+    for k, v in before.items():   # on top of what the engine's per-rule cap already counted
+        if v:
+            fr.omitted[k] = fr.omitted.get(k, 0) + v
 
 
 def _parse_outputs(specs) -> list[tuple[str, str]]:

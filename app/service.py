@@ -32,8 +32,10 @@ def check_one(f: InputFile, rc: ResolvedConfig) -> Checked:
         doc = UnknownDocument(source=SourceMap(f.data))
         return Checked(f, doc, FileReport(path=f.path, kind="def"))
     doc = read(f.data, kind)
-    diags = lint(doc, rc)
-    return Checked(f, doc, FileReport(path=f.path, kind=doc.kind, diagnostics=diags))
+    omitted: dict[str, int] = {}
+    diags = lint(doc, rc, omitted=omitted)
+    return Checked(f, doc, FileReport(path=f.path, kind=doc.kind, diagnostics=diags,
+                                      truncated=bool(omitted), omitted=omitted))
 
 
 def check_files(files: list[InputFile], config: LintConfig | ResolvedConfig | None = None,

@@ -13,7 +13,7 @@ from typing import Callable, Iterable, Mapping
 
 from pydantic import BaseModel, ConfigDict
 
-TARGETS = ("md5mesh", "md5anim", "md5camera", "pair", "def")
+TARGETS = ("md5mesh", "md5anim", "md5camera", "unknown", "pair", "def")
 
 
 class NoOptions(BaseModel):

@@ -70,9 +70,17 @@ def _diagnostic(r: Rule, f: Finding, doc: Document, level: str) -> Diagnostic:
 INTERNAL_ERROR = "MD902"
 
 
-def run_rules(ctx: LintContext, rc: ResolvedConfig, target: str) -> list[Diagnostic]:
+RULE_CAP = 10_000   # diagnostics listed per rule and file; beyond that they are only counted
+
+
+def run_rules(ctx: LintContext, rc: ResolvedConfig, target: str,
+              omitted: dict[str, int] | None = None) -> list[Diagnostic]:
     """Run every selected rule for ``target``. A rule that raises loses only its own findings:
-    the failure is reported as MD902 internal-error and the other rules still run."""
+    the failure is reported as MD902 internal-error and the other rules still run.
+
+    A rule's findings past ``RULE_CAP`` in one file (hostile or wildly broken input) are counted
+    per severity into ``omitted`` instead of being listed, so memory stays bounded and the counts
+    stay exact."""
     doc = ctx.doc
     out: list[Diagnostic] = []
     for r in rc.rules:
@@ -83,6 +91,10 @@ def run_rules(ctx: LintContext, rc: ResolvedConfig, target: str) -> list[Diagnos
         try:
             for f in r.check(ctx, rc.options[r.code]):
                 level = rc.severity.get(r.code) or f.severity or default
+                if len(found) >= RULE_CAP:
+                    if omitted is not None:
+                        omitted[level] = omitted.get(level, 0) + 1
+                    continue
                 found.append(_diagnostic(r, f, doc, level))
         except Exception as e:  # noqa: BLE001 - a bug in one check must not lose the report
             found = [_internal_error(r, e, rc)]
@@ -112,7 +124,8 @@ def finish(diags: Iterable[Diagnostic], max_diagnostics: int = 0) -> list[Diagno
     return diags
 
 
-def lint(doc: Document, config: LintConfig | ResolvedConfig | None = None) -> list[Diagnostic]:
+def lint(doc: Document, config: LintConfig | ResolvedConfig | None = None,
+         omitted: dict[str, int] | None = None) -> list[Diagnostic]:
     rc = config if isinstance(config, ResolvedConfig) else resolve(config)
     ctx = LintContext(doc)
-    return finish(run_rules(ctx, rc, doc.kind), rc.max_diagnostics)
+    return finish(run_rules(ctx, rc, doc.kind, omitted), rc.max_diagnostics)

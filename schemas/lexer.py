@@ -37,6 +37,8 @@ _MASTER = re.compile(
     re.S,
 )
 
+ISSUE_CAP = 1000   # issues listed per rule and file by the lexer and the reader; the rest are counted
+
 NONFINITE_NAMES = {"nan", "inf", "infinity", "ind", "qnan", "snan"}
 
 
@@ -88,11 +90,17 @@ class Lexer:
         self.issues: list[tuple[str, str, int, int]] = []
         self.nuls: list[int] = []
         self.directives: list[int] = []   # offsets of '//' comments that mention "md5lint:"
+        self.counts: dict[str, int] = {}
+        self.last_over: dict[str, tuple[int, int]] = {}
         self._peeked: Tok | None = None
 
     def issue(self, rule: str, msg: str, start: int, end: int):
         if self.record:
-            self.issues.append((rule, msg, start, end))
+            n = self.counts[rule] = self.counts.get(rule, 0) + 1
+            if n <= ISSUE_CAP:   # hostile input: list the first ones, count the rest
+                self.issues.append((rule, msg, start, end))
+            else:
+                self.last_over[rule] = (start, end)
 
     def peek(self) -> Tok:
         if self._peeked is None:

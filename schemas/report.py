@@ -34,9 +34,10 @@ class FileReport(BaseModel):
         default=None, description="For an md5anim: the md5mesh it was checked against, if any")
     pairing: str | None = Field(default=None, description="How the mesh was chosen (explicit, def, heuristic)")
     truncated: bool = Field(
-        default=False, description="True when max-diagnostics-per-file dropped diagnostics from the list")
+        default=False, description="True when a cap (max-diagnostics-per-file, or the per-rule safety "
+                                   "cap of 10,000) kept diagnostics out of the list")
     omitted: dict[str, int] = Field(
-        default_factory=dict, description="Exact number of diagnostics dropped by the cap, per severity")
+        default_factory=dict, description="Exact number of diagnostics counted but not listed, per severity")
     suppressed: int = Field(
         default=0, description="Diagnostics hidden by inline suppressions, per-file-ignores or the baseline")
 
@@ -64,5 +65,7 @@ class Report(BaseModel):
         for f in files:
             for d in f.diagnostics:
                 counts[d.severity] += 1
+            for level, n in f.omitted.items():   # counted but not listed: the totals stay exact
+                counts[level] = counts.get(level, 0) + n
         return Summary(files=len(files), errors=counts["error"], warnings=counts["warning"],
                        infos=counts["info"])

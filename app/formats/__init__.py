@@ -67,7 +67,7 @@ def summary_line(report) -> str:
     if suppressed:
         tail.append(f"{suppressed:,} suppressed")
     if omitted:
-        tail.append(f"{omitted:,} more not listed (max-diagnostics-per-file)")
+        tail.append(f"{omitted:,} of them not listed (capped)")
     extra = f" ({'; '.join(tail)})" if tail else ""
     if not (s.errors or s.warnings or s.infos):
         return f"All checks passed: {plural(nfiles, 'file')}, no findings{extra}."

@@ -60,7 +60,7 @@ def render(ctx) -> str:
             out.append("")
         if f.truncated:
             n = sum(f.omitted.values())
-            out.append(f"{f.path}: {n:,} more diagnostics not listed (max-diagnostics-per-file)")
+            out.append(f"{f.path}: {n:,} more diagnostics not listed (capped)")
             out.append("")
     out.extend(pairing_lines(ctx.report))
     out.append(summary_line(ctx.report))

@@ -11,7 +11,7 @@ from typing import Iterator
 
 from rules.base import Finding
 
-READER_TARGETS = ("md5mesh", "md5anim", "md5camera")
+READER_TARGETS = ("md5mesh", "md5anim", "md5camera", "unknown")   # unknown: not recognisably MD5
 
 
 def reader_findings(ctx, name: str) -> Iterator[Finding]:

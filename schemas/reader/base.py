@@ -11,7 +11,7 @@ import numpy as np
 
 from schemas.blocks import Scalar
 from schemas.document import ReaderIssue
-from schemas.lexer import EOF, NAME, NUM, PUNCT, STR, Lexer, Tok, is_nonfinite_name
+from schemas.lexer import EOF, ISSUE_CAP, NAME, NUM, PUNCT, STR, Lexer, Tok, is_nonfinite_name
 from schemas.reader import fast
 from schemas.source import SourceMap
 
@@ -41,6 +41,8 @@ class Reader:
         self.eof_reported = False
         self.required_end = 0      # end of the last token the grammar required
         self.declared_frames: int | None = None
+        self.counts: dict[str, int] = {}
+        self.last_over: dict[str, tuple[int, int]] = {}
 
     # ---------------------------------------------------------------- tokens and issues
     def advance(self) -> Tok:
@@ -60,8 +62,20 @@ class Reader:
         self.tok = self.lx.next()
 
     def issue(self, rule: str, message: str, start: int, end: int | None = None, path: str = ""):
+        n = self.counts[rule] = self.counts.get(rule, 0) + 1
+        if n > ISSUE_CAP:            # hostile input: list the first ones, count the rest
+            self.last_over[rule] = (start, end if end is not None else start + 1)
+            return
         self.issues.append(ReaderIssue(rule=rule, message=message, start=start,
                                        end=end if end is not None else start + 1, path=path))
+
+    def add_overflow(self, counts: dict[str, int], last: dict[str, tuple[int, int]]) -> None:
+        """One closing issue per rule that went past the cap, with the exact number not listed."""
+        for rule, (start, end) in last.items():
+            more = counts[rule] - ISSUE_CAP
+            self.issues.append(ReaderIssue(rule=rule, start=start, end=end, message=(
+                f"{more:,} more {rule} issues in this file are not listed (the first {ISSUE_CAP:,} are; "
+                "this one is the last)")))
 
     def describe(self, t: Tok) -> str:
         if t.kind == EOF:

@@ -3,7 +3,7 @@ from __future__ import annotations
 
 from schemas.blocks import Scalar
 from schemas.document import ReaderIssue
-from schemas.lexer import EOF, NAME, STR
+from schemas.lexer import EOF, ISSUE_CAP, NAME, STR
 from schemas.reader.base import VERSION_NAMES, Reader
 
 V6_MARKERS = {"numbones", "numchannels", "nummeshes", "bone", "channel"}
@@ -22,6 +22,8 @@ def read_header(r: Reader, known: set[str], doc) -> bool:
             if r.at_eof() or r.is_kw("MD5Version") or (r.tok.kind in (NAME, STR) and r.tok.text in known):
                 break
             r.advance()
+        if not (r.is_kw("MD5Version") or (r.tok.kind in (NAME, STR) and r.tok.text in known)):
+            return False    # nothing MD5-like at the start: one diagnostic, not a cascade
     if r.is_kw("MD5Version"):
         kw = r.advance()
         doc.version = r.scalar_int(kw.start, "MD5Version")
@@ -83,6 +85,11 @@ def finish(r: Reader, doc, body_read: bool = True):
             break
     for rule, msg, s, e in r.lx.issues:
         r.issue(rule, msg, s, e, "")
+    for rule, n in r.lx.counts.items():     # the lexer's own overflow, merged into the reader's
+        if n > ISSUE_CAP:
+            r.counts[rule] = r.counts.get(rule, 0) - min(n, ISSUE_CAP) + n
+            r.last_over[rule] = r.lx.last_over[rule]
+    r.add_overflow(r.counts, r.last_over)
     doc.directive_offsets = sorted(set(r.lx.directives))   # numpy-read row sections hold no comments
     if any(i.rule == "unterminated-comment" for i in r.issues):
         # the comment ate the rest of the file: the end-of-file diagnostic is its consequence

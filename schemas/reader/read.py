@@ -18,7 +18,32 @@ def read(data: bytes, kind: str | None = None) -> Document:
     return doc
 
 
+_CONTROL = bytes(c for c in range(32) if c not in (9, 10, 11, 12, 13))
+
+
+def _binary(data: bytes) -> int | None:
+    """Offset of the first NUL/control byte when the file's start is binary data rather than MD5
+    text (MD5 files are text: the engine's lexer would stop at the first NUL), else None."""
+    head = data[:8192]
+    if not head or b"MD5Version" in head:
+        return None
+    controls = len(head) - len(head.translate(None, _CONTROL))
+    if b"\x00" in head or controls * 20 > len(head):
+        return min(i for i in (head.find(bytes([c])) for c in _CONTROL) if i >= 0)
+    return None
+
+
 def _read(data: bytes, kind: str | None) -> Document:
+    at = _binary(data)
+    if at is not None:   # one diagnostic instead of lexing megabytes of noise
+        from schemas.document import AnimDocument, CameraDocument, MeshDocument, ReaderIssue
+        cls = {"md5mesh": MeshDocument, "md5anim": AnimDocument, "md5camera": CameraDocument}.get(
+            kind or "", UnknownDocument)
+        doc = cls(source=SourceMap(data))
+        doc.issues = [ReaderIssue(rule="invalid-character", start=at, end=at + 1, message=(
+            f"The file is binary data (control byte 0x{data[at]:02x} near the start, no 'MD5Version'), "
+            "not an MD5 text file; the engine cannot read it"))]
+        return doc
     source = SourceMap(data)
     kind = kind or sniff_kind(data)
     if kind == "md5mesh":

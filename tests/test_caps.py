@@ -1,0 +1,38 @@
+"""Hostile inputs stay bounded: binary files get one diagnostic, floods of one rule are capped with
+exact counts (reader: 1,000 listed per rule; rules: 10,000 listed per rule and file)."""
+from __future__ import annotations
+
+import os
+
+from app.service import InputFile, check_files, make_report
+from schemas.lexer import ISSUE_CAP
+from schemas.reader import read
+
+HEAD = b'MD5Version 10\ncommandline ""\nnumJoints 1\nnumMeshes 1\njoints {\n\t"origin" -1 ( 0 0 0 ) ( 0 0 0 )\n}\n'
+
+
+def test_binary_data_is_one_diagnostic():
+    data = os.urandom(200_000) + b"\x00"
+    doc = read(b"\x01" + data, "md5mesh")
+    assert doc.kind == "md5mesh" and [i.rule for i in doc.issues] == ["invalid-character"]
+
+
+def test_reader_floods_are_listed_up_to_the_cap_with_an_exact_count():
+    junk = b" @" * (ISSUE_CAP + 250)
+    doc = read(HEAD + b"mesh {\n" + junk + b"\n}\n", "md5mesh")
+    bad = [i for i in doc.issues if i.rule == "invalid-character"]
+    assert len(bad) == ISSUE_CAP + 1
+    assert bad[-1].message.startswith("250 more invalid-character issues")
+
+
+def test_rule_floods_are_capped_with_exact_counts():
+    n = 10_005
+    verts = b"".join(b"\tvert %d ( 0 0 ) %d 1\n" % (i, i) for i in range(n))
+    tris = b"".join(b"\ttri %d %d %d %d\n" % (i, i, (i + 1) % n, (i + 2) % n) for i in range(n))
+    weights = b"".join(b"\tweight %d 7 1 ( 0 0 0 )\n" % (i,) for i in range(n))
+    mesh = (HEAD + b"mesh {\n\tshader \"s\"\n\tnumverts %d\n" % n + verts + b"\tnumtris %d\n" % n + tris
+            + b"\tnumweights %d\n" % n + weights + b"}\n")
+    [fr] = check_files([InputFile("big.md5mesh", mesh)])
+    listed = [d for d in fr.diagnostics if d.rule == "weight-joint-out-of-range"]
+    assert len(listed) == 10_000 and fr.truncated and fr.omitted == {"error": 5}
+    assert make_report([fr]).summary.errors == sum(d.severity == "error" for d in fr.diagnostics) + 5
