@@ -19,7 +19,6 @@ _DIRECTIVE = re.compile(rb"//\s*md5lint:\s*(ignore|ignore-file)\s*\[([^\]\r\n]*)
 _ENTRY = re.compile(rb"[^,\s]+")
 
 UNUSED_CODE = "MD901"
-UNUSED_NAME = "unused-suppression"
 
 
 @dataclass
@@ -35,9 +34,6 @@ class Directive:
     file_level: bool
     line: int           # 1-based line of the comment
     entries: list[Entry] = field(default_factory=list)
-
-    def covers(self, line: int) -> bool:
-        return self.file_level or line in (self.line, self.line + 1)
 
 
 def parse(data: bytes, source=None, offsets: list[int] | None = None) -> list[Directive]:

@@ -53,13 +53,3 @@ class LintContext:
         """Joint count the engine would use: the declared count when readable, else the rows."""
         n = self.declared_joints
         return n if n is not None and n >= 0 else len(self.skeleton[0])
-
-    # ---- anim components ------------------------------------------------------------------
-    @cached_property
-    def popcounts(self) -> np.ndarray:
-        h = getattr(self.doc, "hierarchy", None)
-        if h is None:
-            return np.zeros(0, np.int64)
-        flags = h.ints("flags") & 63
-        return np.array([bin(int(f)).count("1") for f in flags], dtype=np.int64) if len(flags) < 64 else \
-            np.unpackbits(flags.astype(np.uint8)[:, None], axis=1).sum(axis=1).astype(np.int64)

@@ -37,10 +37,6 @@ def rule_modules() -> tuple[str, ...]:
         mods.extend(f"{pkg}.{m}" for m in p.MODULES)
     return tuple(mods)
 
-CODE_RE = re.compile(r"^MD\d{3}$")
-NAME_RE = re.compile(r"^[a-z0-9]+(-[a-z0-9]+)*$")
-
-
 @lru_cache(maxsize=1)
 def all_rules() -> tuple[Rule, ...]:
     rules: list[Rule] = []
@@ -68,10 +64,6 @@ def _index() -> dict[str, Rule]:
 
 def get(code_or_name: str) -> Rule | None:
     return _index().get(code_or_name) or _index().get(code_or_name.upper())
-
-
-def by_name(name: str) -> Rule:
-    return _index()[name]
 
 
 def matches(selector: str, r: Rule) -> bool:

@@ -93,9 +93,6 @@ class RowBlock(BaseModel):
     def row_path(self, row: int, field: str | None = None) -> str:
         return f"{self.path}[{row}]" + (f".{field}" if field else "")
 
-    def token_of(self, field: str) -> int:
-        return self.TOKENS[field]
-
 
 def _tokens(layout: str) -> dict[str, int]:
     """'name parent ( x y z )' -> {name: 0, parent: 1, x: 3, ...}; '(' and ')' are skipped names."""

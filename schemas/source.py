@@ -72,11 +72,11 @@ class SourceMap:
         eline, ecol = self.line_col(max(start, int(end) - 1))
         return Span(line=line, column=col, end_line=eline, end_column=ecol + 1)
 
-    def line_text(self, line: int) -> str:
-        """The text of a 1-based line, without its line ending (for excerpts)."""
+    def line_bytes(self, line: int) -> bytes | None:
+        """The bytes of a 1-based line, without its line ending (for excerpts); None past the end."""
         starts = self.line_starts
         if line < 1 or line > starts.size:
-            return ""
+            return None
         a = int(starts[line - 1])
         b = int(starts[line]) if line < starts.size else len(self.data)
-        return self.data[a:b].rstrip(b"\r\n").decode("utf-8", "replace")
+        return self.data[a:b].rstrip(b"\r\n")

@@ -6,23 +6,6 @@ from app.formats import fold, fold_note, headline, pairing_lines, summary_line
 MAX_SHOWN = 160   # characters of a source line shown around the column
 
 
-class _Lines:
-    def __init__(self, data: bytes):
-        self.data = data
-        self._starts = None
-
-    def get(self, n: int) -> bytes | None:
-        if self._starts is None:
-            from schemas.source import SourceMap
-            self._starts = SourceMap(self.data).line_starts
-        s = self._starts
-        if n < 1 or n > len(s):
-            return None
-        a = int(s[n - 1])
-        b = int(s[n]) if n < len(s) else len(self.data)
-        return self.data[a:b].rstrip(b"\r\n")
-
-
 def excerpt(raw: bytes, d) -> list[str]:
     col = max(1, d.column)
     width = (d.end_column - d.column) if d.end_line == d.line else len(raw) - col + 1
@@ -47,10 +30,11 @@ def render(ctx) -> str:
         lines = None
         data = ctx.source(f.path)
         if data is not None:
-            lines = _Lines(data)
+            from schemas.source import SourceMap
+            lines = SourceMap(data)
         for d, others in fold(f.diagnostics, ctx.fold_threshold):
             out.append(headline(f.path, d))
-            raw = lines.get(d.line) if lines is not None else None
+            raw = lines.line_bytes(d.line) if lines is not None else None
             if raw is not None:
                 out.extend(excerpt(raw, d))
             if d.path:

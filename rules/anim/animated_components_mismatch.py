@@ -87,7 +87,6 @@ from __future__ import annotations
 
 from typing import Iterator
 
-import numpy as np
 
 from rules._shared.anim import num_animated_components, spans
 from rules._shared.text import plural

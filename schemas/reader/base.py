@@ -317,12 +317,9 @@ class Reader:
                 self._fast_or_slow(mid, hi, fl, kwb, layout, keyword, path, vals, offs)
                 return
         self.seek(lo)
-        self._slow_rows(layout, keyword, path, vals, offs, None, hi, first_index=None)
+        self._slow_rows(layout, keyword, path, vals, offs, None, hi)
 
-    def _row_count(self, vals) -> int:
-        return sum(len(v) for v in vals)
-
-    def _slow_rows(self, layout, keyword, path, vals, offs, names, limit, first_index=None):
+    def _slow_rows(self, layout, keyword, path, vals, offs, names, limit):
         """Token-by-token records. A record that breaks is reported once and kept with NaN for the
         values that could not be read; reading resumes at the next record."""
         rows, roffs = [], []

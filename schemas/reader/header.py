@@ -1,9 +1,11 @@
 """``MD5Version`` and ``commandline``, shared by the three formats, and the trailing-content check."""
 from __future__ import annotations
 
+import numpy as np
+
 from schemas.blocks import Scalar
 from schemas.document import ReaderIssue
-from schemas.lexer import EOF, ISSUE_CAP, NAME, STR
+from schemas.lexer import EOF, ISSUE_CAP, NAME, STR, locate_token
 from schemas.reader.base import VERSION_NAMES, Reader
 
 V6_MARKERS = {"numbones", "numchannels", "nummeshes", "bone", "channel"}
@@ -100,8 +102,6 @@ def finish(r: Reader, doc, body_read: bool = True):
 def check_int_fields(r: Reader, block) -> None:
     """A negative non-integer where the engine expects an integer is a load error (ParseInt takes
     the '-' path and fails with 'expected integer'); positive ones are truncated (a rule warns)."""
-    import numpy as np
-
     for f in block.INT_FIELDS:
         v = block.col(f)
         neg = v < 0
@@ -109,7 +109,6 @@ def check_int_fields(r: Reader, block) -> None:
             continue
         bad = np.flatnonzero(neg & (v != np.trunc(v)))
         for i in bad[:1000]:
-            from schemas.lexer import locate_token
             s, e = locate_token(r.data, int(block.offsets[i]), block.TOKENS[f])
             r.issue("invalid-number", f"{v[i]:g} is a negative non-integer where the engine expects an integer "
                     "(it fails with 'expected integer')", s, e, block.row_path(int(i), f))

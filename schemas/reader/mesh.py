@@ -5,7 +5,7 @@ import numpy as np
 
 from schemas.blocks import JointBlock, TriBlock, VertBlock, WeightBlock
 from schemas.document import Mesh, MeshDocument
-from schemas.lexer import NAME, PUNCT, STR
+from schemas.lexer import PUNCT
 from schemas.reader.base import L_CLOSE, L_KW, L_NAME, L_NUM, L_OPEN, Reader
 from schemas.reader.header import check_int_fields, finish, read_header
 from schemas.source import SourceMap
@@ -67,11 +67,9 @@ def _joints(r: Reader) -> JointBlock:
 def _mesh(r: Reader, index: int) -> Mesh:
     path = f"meshes[{index}]"
     start = r.tok.start
-    mesh_kw = {"mesh"}
     if r.is_kw("mesh"):
         r.advance()
-    if not r.expect_punct("{", path):
-        pass
+    r.expect_punct("{", path)
     name = shader = None
     if r.is_kw("name"):
         kw = r.advance()
@@ -91,12 +89,8 @@ def _mesh(r: Reader, index: int) -> Mesh:
     num_weights = r.keyword_int("numweights", f"{path}.numweights", MESH_KNOWN)
     vals, offs = r.read_rows(WEIGHT, "weight", (b"}",), f"{path}.weights")
     weights = WeightBlock(path=f"{path}.weights", values=vals, offsets=offs)
-    end = r.close_block(path, mesh_kw)
+    end = r.close_block(path, {"mesh"})
     for b in (verts, tris, weights):
         check_int_fields(r, b)
     return Mesh(index=index, offset=start, end=end, name=name, shader=shader, num_verts=num_verts,
                 num_tris=num_tris, num_weights=num_weights, verts=verts, tris=tris, weights=weights)
-
-
-def _is_name(t) -> bool:
-    return t.kind in (NAME, STR)

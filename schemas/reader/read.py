@@ -4,7 +4,7 @@ from __future__ import annotations
 from schemas.document import Document, UnknownDocument
 from schemas.reader.anim import read_anim
 from schemas.reader.base import Reader
-from schemas.reader.header import finish, read_header
+from schemas.reader.header import read_header
 from schemas.reader.mesh import read_mesh
 from schemas.reader.paths import fill_paths
 from schemas.reader.sniff import sniff_kind
