@@ -39,7 +39,7 @@ from pathlib import Path
 import httpx
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from common import OUT_DIR, REPO, SPECS, Spec, ensure_file  # noqa: E402
+from common import REPO, SPECS, Spec, ensure_file  # noqa: E402
 
 # the 0.2 MB file
 SMALL = Spec("service-0.2mb.md5mesh", False,
