@@ -16,6 +16,7 @@ from __future__ import annotations
 import json
 import os
 from collections import Counter
+from dataclasses import dataclass, field
 from pathlib import Path
 
 FORMAT_KEY = "md5lint-baseline"
@@ -36,18 +37,13 @@ def _rel(file_path: str, root: Path) -> str:
         return p.as_posix()
 
 
-def keys_of(file_reports, root: Path) -> Counter:
+def write(path: Path, file_reports) -> int:
+    root = path.absolute().parent
     counts: Counter = Counter()
     for fr in file_reports:
         rel = _rel(fr.path, root)
         for d in fr.diagnostics:
             counts[(rel, d.rule, d.path)] += 1
-    return counts
-
-
-def write(path: Path, file_reports) -> int:
-    root = path.absolute().parent
-    counts = keys_of(file_reports, root)
     entries = [{"file": f, "rule": r, "path": p, "count": n} for (f, r, p), n in sorted(counts.items())]
     try:
         path.parent.mkdir(parents=True, exist_ok=True)
@@ -58,10 +54,15 @@ def write(path: Path, file_reports) -> int:
     return sum(counts.values())
 
 
+@dataclass(frozen=True)
 class Baseline:
-    def __init__(self, path: Path):
-        self.path = path
-        self.root = path.absolute().parent
+    """The recorded findings, per file: {relative file: {(rule, path): count}} (frozen, picklable)."""
+
+    root: Path
+    entries: dict[str, dict[tuple[str, str], int]] = field(default_factory=dict)
+
+    @classmethod
+    def load(cls, path: Path) -> "Baseline":
         try:
             data = json.loads(path.read_text(encoding="utf-8"))
         except FileNotFoundError:
@@ -71,25 +72,26 @@ class Baseline:
         if not isinstance(data, dict) or data.get(FORMAT_KEY) != VERSION or \
                 not isinstance(data.get("entries"), list):
             raise BaselineError(f"{path}: not an md5lint baseline (version {VERSION})")
-        self.remaining: Counter = Counter()
+        entries: dict[str, dict[tuple[str, str], int]] = {}
         for e in data["entries"]:
             try:
-                key = (str(e["file"]), str(e["rule"]), str(e["path"]))
-                n = int(e.get("count", 1))
+                per_file = entries.setdefault(str(e["file"]), {})
+                key = (str(e["rule"]), str(e["path"]))
+                per_file[key] = per_file.get(key, 0) + int(e.get("count", 1))
             except (KeyError, TypeError, ValueError):
                 raise BaselineError(f"{path}: malformed entry {e!r}") from None
-            self.remaining[key] += n
+        return cls(path.absolute().parent, entries)
 
-    def filter(self, fr) -> int:
-        """Drop the baselined diagnostics of one FileReport in place; returns how many."""
-        rel = _rel(fr.path, self.root)
-        kept, dropped = [], 0
-        for d in fr.diagnostics:
-            key = (rel, d.rule, d.path)
-            if self.remaining.get(key, 0) > 0:
-                self.remaining[key] -= 1
-                dropped += 1
+    def filter(self, file_path: str, diagnostics: list) -> tuple[list, int]:
+        """(the diagnostics not recorded for this file, how many were dropped)."""
+        remaining = dict(self.entries.get(_rel(file_path, self.root), {}))
+        if not remaining:
+            return diagnostics, 0
+        kept = []
+        for d in diagnostics:
+            key = (d.rule, d.path)
+            if remaining.get(key, 0) > 0:
+                remaining[key] -= 1
             else:
                 kept.append(d)
-        fr.diagnostics[:] = kept
-        return dropped
+        return kept, len(diagnostics) - len(kept)

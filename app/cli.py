@@ -12,14 +12,13 @@ from __future__ import annotations
 import argparse
 import os
 import sys
-from pathlib import Path
 
-RANK = {"info": 1, "warning": 2, "error": 3, "never": 99}
+FAIL_ON = ("error", "warning", "info", "never")   # schemas.report.FAIL_ON (not imported: keeps start-up light)
+
 FORMAT_NAMES = ("text", "concise", "json", "json-lines", "sarif", "github", "junit", "gitlab")
 
 
-class UsageError(Exception):
-    """A problem with the command line, a path or a configuration: exit code 2."""
+from app.errors import UsageError
 
 
 class _Parser(argparse.ArgumentParser):
@@ -55,7 +54,7 @@ def build_parser() -> argparse.ArgumentParser:
     c.add_argument("--force-exclude", action="store_true",
                    help="apply the configuration's exclude globs to files named on the command line too "
                         "(as pre-commit passes them)")
-    c.add_argument("--fail-on", choices=("error", "warning", "info", "never"),
+    c.add_argument("--fail-on", choices=FAIL_ON,
                    help="lowest severity that makes the exit code 1 (default: error)")
     c.add_argument("--select", action="append", metavar="RULES",
                    help="only these rules (codes, prefixes or names, comma separated)")
@@ -90,127 +89,41 @@ def build_parser() -> argparse.ArgumentParser:
 
 # ---- check -------------------------------------------------------------------------------
 
-def _collect(args) -> list:
-    from app.jobs import Item, sniff_file, walk
-    items: list[Item] = []
-    seen: set[str] = set()
-
-    def add(path: str, kind=None, explicit: bool = True):
-        key = os.path.realpath(path)
-        if key in seen:
-            return
-        seen.add(key)
-        try:
-            size = os.path.getsize(path)
-        except OSError:
-            size = 0
-        items.append(Item(index=len(items), path=path, disk=path, kind=kind, size=size, explicit=explicit))
-
-    paths = list(args.paths)
-    if args.mesh:
-        if not os.path.isfile(args.mesh):
-            raise UsageError(f"--mesh: no such file: {args.mesh}")
-        if not paths:
-            raise UsageError("--mesh needs the md5anim files to check against it")
-        add(args.mesh, "md5mesh")
-    for raw in paths or ["."]:
-        if raw == "-":
-            data = sys.stdin.buffer.read()
-            name = args.stdin_filename or "-"
-            from app.jobs import _kind_of
-            items.append(Item(index=len(items), path=name, data=data,
-                              kind=_kind_of(name, data[:65536]), size=len(data)))
-            continue
-        if os.path.isdir(raw):
-            for f in walk(raw):
-                add(os.path.normpath(f), explicit=False)
-        elif os.path.isfile(raw):
-            add(raw if not raw.startswith("./") else os.path.normpath(raw), sniff_file(raw))
-        else:
-            raise UsageError(f"no such file or folder: {raw}")
-    return items
-
-
-def _settings(args):
-    from app.settings_file import Discovery, SettingsError, validate_selectors, validate_severity
+def _request(args):
+    from app.check import CheckRequest
+    from app.config import validate_selectors, validate_severity
+    from rules.engine import ConfigError
+    if args.jobs is not None and args.jobs < 1:
+        raise UsageError("--jobs must be >= 1")
+    if args.max_diagnostics_per_file is not None and args.max_diagnostics_per_file < 0:
+        raise UsageError("--max-diagnostics-per-file must be >= 0")
     try:
-        disc = Discovery(config=Path(args.config) if args.config else None, isolated=args.isolated)
-        cli = {
+        overrides = {
             "select": validate_selectors(_split(args.select), "--select") if args.select else None,
             "extend_select": validate_selectors(_split(args.extend_select), "--extend-select"),
             "ignore": validate_selectors(_split(args.ignore), "--ignore"),
             "fail_on": args.fail_on,
+            "severity": validate_severity(_severities(args.severity), "--severity") if args.severity else (),
+            "cap": args.max_diagnostics_per_file,
         }
-        sev = {}
-        for item in _split(args.severity):
-            if "=" not in item:
-                raise SettingsError(f"--severity expects RULE=LEVEL, got {item!r}")
-            k, v = item.split("=", 1)
-            sev[k.strip()] = v.strip()
-        cli["severity"] = validate_severity(sev, "--severity") if sev else ()
-    except SettingsError as e:
+    except ConfigError as e:
         raise UsageError(str(e)) from None
-    if args.max_diagnostics_per_file is not None and args.max_diagnostics_per_file < 0:
-        raise UsageError("--max-diagnostics-per-file must be >= 0")
-    return disc, cli
+    return CheckRequest(paths=list(args.paths), stdin_name=args.stdin_filename, mesh=args.mesh,
+                        config=args.config, isolated=args.isolated, overrides=overrides, jobs=args.jobs,
+                        inline_suppressions=not args.no_inline_suppressions,
+                        force_exclude=args.force_exclude, baseline=args.baseline,
+                        write_baseline=args.write_baseline)
 
 
-def _layer(disc, cli, path, cache: dict, args):
-    from dataclasses import replace
-
-    from app.settings_file import SettingsError
-    try:
-        base = disc.for_path(path)
-    except SettingsError as e:
-        raise UsageError(str(e)) from None
-    key = id(base)
-    if key not in cache:
-        s = base.with_cli(**cli)
-        if args.max_diagnostics_per_file is not None:
-            s = replace(s, max_diagnostics_per_file=args.max_diagnostics_per_file)
-        try:
-            from rules.engine import ConfigError, resolve
-            rc = resolve(s.lint_config())
-        except ConfigError as e:
-            raise UsageError(f"{s.source or 'command line'}: {e}") from None
-        cache[key] = (len(cache), s, rc)
-    return cache[key][:2]
-
-
-def _show_settings(args, disc, cli) -> int:
-    import json
-
-    from rules.engine import resolve
-    target = next((p for p in args.paths if p != "-"), None) or args.stdin_filename
-    probe = target
-    if target and os.path.isdir(target):
-        probe = os.path.join(target, "_")
-    _, s = _layer(disc, cli, probe, {}, args)
-    rc = resolve(s.lint_config())
-    desc = s.describe()
-    print(f"Settings for {target or os.getcwd()}")
-    print(f"  source: {desc.pop('source') or '(defaults: no configuration file found)'}")
-    for k, v in desc.items():
-        print(f"  {k}: {json.dumps(v)}")
-    print(f"  enabled rules ({len(rc.rules)}): {', '.join(r.code + ' ' + r.name for r in rc.rules)}")
-    return 0
-
-
-def _cap(fr, cap: int) -> None:
-    if not cap or len(fr.diagnostics) <= cap:
-        return
-    from rules.engine import finish
-    before: dict[str, int] = {}
-    for d in fr.diagnostics:
-        before[d.severity] = before.get(d.severity, 0) + 1
-    kept = finish(fr.diagnostics, cap)
-    for d in kept:
-        before[d.severity] -= 1
-    fr.diagnostics[:] = kept
-    fr.truncated = True
-    for k, v in before.items():   # on top of what the engine's per-rule cap already counted
-        if v:
-            fr.omitted[k] = fr.omitted.get(k, 0) + v
+def _severities(values) -> dict[str, str]:
+    from rules.engine import ConfigError
+    sev = {}
+    for item in _split(values):
+        if "=" not in item:
+            raise ConfigError(f"--severity expects RULE=LEVEL, got {item!r}")
+        k, v = item.split("=", 1)
+        sev[k.strip()] = v.strip()
+    return sev
 
 
 def _parse_outputs(specs) -> list[tuple[str, str]]:
@@ -226,93 +139,31 @@ def _parse_outputs(specs) -> list[tuple[str, str]]:
 
 
 def cmd_check(args) -> int:
+    from app import check
     outputs = _parse_outputs(args.output)
-    if args.jobs is not None and args.jobs < 1:
-        raise UsageError("--jobs must be >= 1")
-    disc, cli = _settings(args)
+    req = _request(args)
     if args.show_settings:
-        return _show_settings(args, disc, cli)
-    items = _collect(args)
-    cache: dict = {}
-    kept = []
-    for it in items:
-        it.settings_key, s = _layer(disc, cli, it.path if it.disk or it.path != "-" else None, cache, args)
-        # `exclude` skips files found in folders; named files too with --force-exclude (pre-commit)
-        if it.disk and s.excludes(it.path) and (not it.explicit or args.force_exclude):
-            continue
-        it.index = len(kept)
-        kept.append(it)
-    items = kept
-    ordered = sorted(cache.values(), key=lambda t: t[0])
-    settings_list = [s for _, s, _ in ordered]
-    resolved = {i: rc for i, _, rc in ordered}
-    baseline = None
-    if args.baseline:
-        from app.baseline import Baseline, BaselineError
-        try:
-            baseline = Baseline(Path(args.baseline))
-        except BaselineError as e:
-            raise UsageError(str(e)) from None
-
-    from app import jobs
-    groups = jobs.make_groups(items, mesh=items[0].path if args.mesh and items else None)
-    reports = jobs.run(groups, settings_list, args.jobs or jobs.default_jobs(),
-                       inline=not args.no_inline_suppressions, resolved=resolved)
-
-    if args.write_baseline:
-        from app import baseline as bl
-        try:
-            n = bl.write(Path(args.write_baseline), reports)
-        except bl.BaselineError as e:
-            raise UsageError(str(e)) from None
-        print(f"md5lint: wrote {n:,} findings to baseline {args.write_baseline}", file=sys.stderr)
-    if baseline is not None:
-        for fr in reports:
-            fr.suppressed += baseline.filter(fr)
-    for it, fr in zip(items, reports):
-        _cap(fr, settings_list[it.settings_key].cap)
-
-    from app.service import make_report
-    report = make_report(reports)
-    _emit(args, report, items, outputs)
-
-    crashed = [fr.path for fr in reports if any(d.code == "MD902" for d in fr.diagnostics)]
-    if crashed:   # a check crashed: the run is an internal failure, never a success
-        print(f"md5lint: internal error: a check failed on {', '.join(crashed)} (see MD902 above); "
+        _write_stdout("\n".join(check.show_settings(req)) + "\n")
+        return 0
+    outcome = check.run(req, read_stdin=sys.stdin.buffer.read)
+    if outcome.baseline_written is not None:
+        print(f"md5lint: wrote {outcome.baseline_written:,} findings to baseline {args.write_baseline}",
+              file=sys.stderr)
+    _emit(args, outcome, outputs)
+    if outcome.crashed:   # a check crashed: the run is an internal failure, never a success
+        print(f"md5lint: internal error: a check failed on {', '.join(outcome.crashed)} (see MD902 above); "
               "please report this bug", file=sys.stderr)
-        return 2
-    failed = False
-    for it, fr in zip(items, reports):
-        threshold = RANK[settings_list[it.settings_key].effective_fail_on]
-        sevs = [d.severity for d in fr.diagnostics] + [k for k, v in fr.omitted.items() if v]
-        if any(RANK[s] >= threshold for s in sevs):
-            failed = True
-    return 1 if failed else 0
+    return outcome.exit_code
 
 
-def _emit(args, report, items, outputs) -> None:
-    from app.formats import RenderContext, render
-    stdin_data = {it.path: it.data for it in items if it.data is not None}
-
-    def source(path: str):
-        if path in stdin_data:
-            return stdin_data[path]
-        try:
-            with open(path, "rb") as fh:
-                return fh.read()
-        except OSError:
-            return None
-
-    ctx = RenderContext(report=report, source=source, statistics=args.statistics)
-    for fmt, path in outputs:
-        file_ctx = RenderContext(report=report, source=source)
-        text = render(fmt, file_ctx)
-        try:
-            Path(path).parent.mkdir(parents=True, exist_ok=True)
-            with open(path, "w", encoding="utf-8", newline="\n") as fh:
-                fh.write(text)
-        except OSError as e:
-            raise UsageError(f"--output: cannot write {path}: {e}") from None
+def _emit(args, outcome, outputs) -> None:
+    from app.formats import RenderContext, render, source_reader, write_files
+    source = source_reader({it.path: it.data for it in outcome.items if it.data is not None})
+    try:
+        write_files(outcome.report, outputs, source)
+    except OSError as e:
+        raise UsageError(f"--output: cannot write {e.filename}: {e}") from None
+    ctx = RenderContext(report=outcome.report, source=source, statistics=args.statistics)
     _write_stdout(render(console_format(args.format), ctx))
 
 
@@ -338,41 +189,14 @@ def _write_stdout(text: str) -> None:
 # ---- rules / rule / serve ----------------------------------------------------------------
 
 def cmd_rules(args) -> int:
-    from rules import registry
-    rules = registry.all_rules()
-    if args.format == "json":
-        import json
-
-        from app import docs
-        _write_stdout(json.dumps([docs.rule_json(r) for r in rules], indent=2) + "\n")
-    elif args.format == "markdown":
-        from app import docs
-        _write_stdout(docs.catalogue_table())
-    else:
-        w = max((len(r.name) for r in rules), default=4)
-        lines = [f"{r.code}  {r.name:<{w}}  {r.severity:<7}  {r.summary}" for r in rules]
-        _write_stdout("\n".join(lines) + "\n")
+    from app import docs
+    _write_stdout(docs.render_catalogue(args.format))
     return 0
 
 
 def cmd_rule(args) -> int:
-    import difflib
-
     from app import docs
-    from rules import registry
-    r = registry.get(args.name.strip())
-    if r is None:
-        names = [x.name for x in registry.all_rules()] + [x.code for x in registry.all_rules()]
-        close = difflib.get_close_matches(args.name, names, n=3)
-        hint = f"; did you mean {', '.join(close)}?" if close else "; see `md5lint rules`"
-        raise UsageError(f"unknown rule {args.name!r}{hint}")
-    if args.format == "json":
-        import json
-        _write_stdout(json.dumps(docs.rule_json(r), indent=2) + "\n")
-    elif args.format == "markdown":
-        _write_stdout(docs.rule_markdown(r, heading_level=1))
-    else:
-        _write_stdout(docs.rule_text(r))
+    _write_stdout(docs.render_rule(args.name, args.format))
     return 0
 
 

@@ -167,6 +167,37 @@ def rules_md() -> str:
     return "\n".join(parts).rstrip() + "\n"
 
 
+def render_catalogue(fmt: str) -> str:
+    """``md5lint rules``: the catalogue as text, json or markdown."""
+    from rules import registry
+    rules = registry.all_rules()
+    if fmt == "json":
+        import json
+        return json.dumps([rule_json(r) for r in rules], indent=2) + "\n"
+    if fmt == "markdown":
+        return catalogue_table()
+    w = max((len(r.name) for r in rules), default=4)
+    return "\n".join(f"{r.code}  {r.name:<{w}}  {r.severity:<7}  {r.summary}" for r in rules) + "\n"
+
+
+def render_rule(name: str, fmt: str) -> str:
+    """``md5lint rule NAME``: one rule's documentation; UsageError (with suggestions) if unknown."""
+    from rules import registry
+    r = registry.get(name.strip())
+    if r is None:
+        import difflib
+
+        from app.errors import UsageError
+        names = [x.name for x in registry.all_rules()] + [x.code for x in registry.all_rules()]
+        close = difflib.get_close_matches(name, names, n=3)
+        hint = f"; did you mean {', '.join(close)}?" if close else "; see `md5lint rules`"
+        raise UsageError(f"unknown rule {name!r}{hint}")
+    if fmt == "json":
+        import json
+        return json.dumps(rule_json(r), indent=2) + "\n"
+    return rule_markdown(r, heading_level=1) if fmt == "markdown" else rule_text(r)
+
+
 def replace_between_markers(text: str, table: str) -> str | None:
     a, b = text.find(START), text.find(END)
     if a < 0 or b < a:

@@ -70,13 +70,11 @@ def _line_end(data: bytes, start: int) -> int:
     return len(data) if end < 0 else end
 
 
-def apply(diagnostics: list[Diagnostic], data: bytes, *, rc=None, source=None,
-          report_unused: bool = True, offsets: list[int] | None = None) -> tuple[list[Diagnostic], int]:
-    """Drop suppressed diagnostics; add MD901 for unused entries. Returns (kept, suppressed count).
-
-    ``rc`` (rules.engine.ResolvedConfig) decides whether MD901 is enabled and at which severity.
-    """
-    directives = parse(data, source, offsets)
+def apply(diagnostics: list[Diagnostic], doc, rc) -> tuple[list[Diagnostic], int]:
+    """Drop the diagnostics the document's inline suppressions hide; add MD901 for unused entries
+    (when ``rc``, a rules.engine.ResolvedConfig, enables it). Returns (kept, suppressed count)."""
+    source = doc.source
+    directives = parse(source.data, source, doc.directive_offsets)
     if not directives:
         return diagnostics, 0
     from rules import registry
@@ -106,8 +104,11 @@ def apply(diagnostics: list[Diagnostic], data: bytes, *, rc=None, source=None,
             suppressed += 1
         else:
             kept.append(diag)
-    if report_unused:
-        kept.extend(_unused(directives, data, rc, source, valid))
+    rule = registry.get(UNUSED_CODE)
+    if rc.enabled(UNUSED_CODE):
+        from rules.engine import diagnostic
+        level = rc.level(rule, doc.kind)
+        kept.extend(diagnostic(rule, f, source, level) for f in _unused(directives, valid))
     return kept, suppressed
 
 
@@ -119,18 +120,9 @@ def _matches(selector: str, diag: Diagnostic) -> bool:
     return registry.matches(selector, r)
 
 
-def _unused(directives, data, rc, source, valid) -> list[Diagnostic]:
-    from rules import registry
-    rule = registry.get(UNUSED_CODE)
-    if rule is None:
-        return []
-    if rc is not None and not any(r.code == UNUSED_CODE for r in rc.rules):
-        return []
-    level = (rc.severity.get(UNUSED_CODE) if rc is not None else None) or rule.severity
-    if source is None:
-        from schemas.source import SourceMap
-        source = SourceMap(data)
-    out = []
+def _unused(directives, valid):
+    """A Finding for every entry that matched nothing."""
+    from rules.base import Finding
     for di, d in enumerate(directives):
         what = "ignore-file" if d.file_level else "ignore"
         for ei, e in enumerate(d.entries):
@@ -142,9 +134,4 @@ def _unused(directives, data, rc, source, valid) -> list[Diagnostic]:
                 msg = f"Unused suppression: no {e.selector} diagnostic in this file"
             else:
                 msg = f"Unused suppression: no {e.selector} diagnostic on this line or the next"
-            span = source.span(e.start, e.end)
-            out.append(Diagnostic(code=rule.code, rule=rule.name, severity=level, message=msg,
-                                  line=span.line, column=span.column, end_line=span.end_line,
-                                  end_column=span.end_column,
-                                  path=f"suppressions[{di}].{what}[{ei}]"))
-    return out
+            yield Finding(msg, start=e.start, end=e.end, path=f"suppressions[{di}].{what}[{ei}]")

@@ -36,7 +36,6 @@ class Finding:
     path: str = ""
     token: int | None = None
     severity: str | None = None
-    file: str | None = None   # pair rules: which file of the pair the finding belongs to ("anim"/"mesh")
 
 
 @dataclass(frozen=True)
@@ -54,6 +53,15 @@ class Rule:
 
     def default_severity(self, kind: str) -> str:
         return self.kind_severity.get(kind, self.severity)
+
+    def __reduce__(self):
+        # pickled by code (plans cross process boundaries): the catalogue is the same in every process
+        return (_by_code, (self.code,))
+
+
+def _by_code(code: str) -> "Rule":
+    from rules import registry
+    return registry.get(code)
 
 
 def _split_doc(doc: str | None) -> tuple[str, str]:

@@ -20,4 +20,3 @@ class LintConfig(BaseModel):
     ignore: tuple[str, ...] = ()
     severity: dict[str, Severity] = Field(default_factory=dict)   # selector -> level
     options: dict[str, dict[str, Any]] = Field(default_factory=dict)  # rule name or code -> options
-    max_diagnostics: int = 0    # per file; 0 = unlimited (errors are always kept first)

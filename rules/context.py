@@ -1,7 +1,9 @@
 """LintContext: the document(s) a rule looks at, plus shared analyses computed once.
 
-Rules must treat everything here as read-only. Add an analysis here (as a cached property)
-when two or more rules need it.
+Rules must treat everything here as read-only (the documents' arrays are read-only). Shared
+analyses live in ``rules/_shared/`` (one module per format area) and are cached on the context with
+``ctx.shared(key, compute)``; the few every kind of rule needs (the skeleton, the joint count) are
+cached properties here.
 """
 from __future__ import annotations
 
@@ -9,18 +11,19 @@ from functools import cached_property
 
 import numpy as np
 
-from schemas.document import AnimDocument, CameraDocument, Document, MeshDocument
+from schemas.document import CameraDocument, Document, MeshDocument
 
 
 class LintContext:
-    def __init__(self, doc: Document, *, mesh: MeshDocument | None = None,
-                 anim: AnimDocument | None = None, mesh_path: str | None = None):
+    def __init__(self, doc: Document, *, mesh: MeshDocument | None = None, mesh_path: str | None = None,
+                 missing_refs: frozenset[int] = frozenset()):
         self.doc = doc
         self.kind = doc.kind
         # pair rules: the anim (== doc) and the mesh it is bound to
         self.mesh = mesh if mesh is not None else (doc if isinstance(doc, MeshDocument) else None)
-        self.anim = anim if anim is not None else (doc if isinstance(doc, AnimDocument) else None)
         self.mesh_path = mesh_path
+        # .def rules: offsets of the decl paths that were looked up (on disk) and not found
+        self.missing_refs = missing_refs
         self.cache: dict = {}   # shared analyses by key: see ``shared``
 
     def shared(self, key, compute):

@@ -1,6 +1,15 @@
-"""The engine: run the selected rules on a document, stamp code and severity, sort, cap."""
+"""The engine: resolve a configuration, run the selected rules, and turn findings into diagnostics.
+
+``resolve(LintConfig) -> ResolvedConfig`` validates a configuration once; ``run_rules(ctx, rc,
+target)`` runs every selected rule of one target on a LintContext and gives its diagnostics in rule
+order (a rule that raises becomes one MD902 internal-error; a rule past ``RULE_CAP`` findings in a
+file is counted, not listed); ``diagnostic()`` is the one place a ``Diagnostic`` is built;
+``finish(diags, cap)`` sorts a file's diagnostics by position and applies the per-file cap, once,
+at the end of the check pipeline (app/pipeline.py).
+"""
 from __future__ import annotations
 
+from collections import Counter
 from dataclasses import dataclass
 from typing import Iterable
 
@@ -13,6 +22,7 @@ from rules.context import LintContext
 from schemas.document import Document
 from schemas.lexer import locate_token
 from schemas.report import SEVERITY_RANK, Diagnostic
+from schemas.source import SourceMap
 
 
 class ConfigError(ValueError):
@@ -21,10 +31,18 @@ class ConfigError(ValueError):
 
 @dataclass(frozen=True)
 class ResolvedConfig:
+    """A validated configuration: the enabled rules, forced severities and each rule's options."""
+
     rules: tuple[Rule, ...]
     severity: dict[str, str]        # rule code -> forced severity
     options: dict[str, object]      # rule code -> Options instance
-    max_diagnostics: int
+
+    def enabled(self, code: str) -> bool:
+        return any(r.code == code for r in self.rules)
+
+    def level(self, r: Rule, kind: str, finding_severity: str | None = None) -> str:
+        """The severity a finding of ``r`` in a file of ``kind`` is reported at."""
+        return self.severity.get(r.code) or finding_severity or r.default_severity(kind)
 
 
 def resolve(config: LintConfig | None = None) -> ResolvedConfig:
@@ -41,27 +59,29 @@ def resolve(config: LintConfig | None = None) -> ResolvedConfig:
         for r in all_rules:
             if registry.matches(sel, r):
                 severity[r.code] = level
-    options: dict[str, object] = {}
-    for r in all_rules:
-        raw: dict = {}
-        for key in (r.code, r.name):
-            raw.update(config.options.get(key, {}))
-        try:
-            options[r.code] = r.options(**raw)
-        except ValidationError as e:
-            msgs = "; ".join(f"{'.'.join(map(str, err['loc']))}: {err['msg']}" for err in e.errors())
-            raise ConfigError(f"bad options for rule {r.name}: {msgs}") from None
     for key in config.options:
         if registry.get(key) is None:
             raise ConfigError(f"options given for unknown rule {key!r}")
-    return ResolvedConfig(tuple(enabled), severity, options, config.max_diagnostics)
+    return ResolvedConfig(tuple(enabled), severity, {r.code: _options(r, config) for r in all_rules})
 
 
-def _diagnostic(r: Rule, f: Finding, doc: Document, level: str) -> Diagnostic:
+def _options(r: Rule, config: LintConfig):
+    raw: dict = {}
+    for key in (r.code, r.name):
+        raw.update(config.options.get(key, {}))
+    try:
+        return r.options(**raw)
+    except ValidationError as e:
+        msgs = "; ".join(f"{'.'.join(map(str, err['loc']))}: {err['msg']}" for err in e.errors())
+        raise ConfigError(f"bad options for rule {r.name}: {msgs}") from None
+
+
+def diagnostic(r: Rule, f: Finding, source: SourceMap, level: str) -> Diagnostic:
+    """The one place a Diagnostic is built: a rule's finding, located in the file's source."""
     start, end = f.start, f.end
     if f.token is not None:
-        start, end = locate_token(doc.source.data, f.start, f.token)
-    span = doc.source.span(start, end)
+        start, end = locate_token(source.data, f.start, f.token)
+    span = source.span(start, end)
     return Diagnostic(code=r.code, rule=r.name, severity=level, message=f.message,
                       line=span.line, column=span.column, end_line=span.end_line,
                       end_column=span.end_column, path=f.path)
@@ -69,14 +89,12 @@ def _diagnostic(r: Rule, f: Finding, doc: Document, level: str) -> Diagnostic:
 
 INTERNAL_ERROR = "MD902"
 
-
 RULE_CAP = 10_000   # diagnostics listed per rule and file; beyond that they are only counted
 
 
-def run_rules(ctx: LintContext, rc: ResolvedConfig, target: str,
-              omitted: dict[str, int] | None = None) -> list[Diagnostic]:
-    """Run every selected rule for ``target``. A rule that raises loses only its own findings:
-    the failure is reported as MD902 internal-error and the other rules still run.
+def run_rules(ctx: LintContext, rc: ResolvedConfig, target: str, omitted: Counter) -> list[Diagnostic]:
+    """Every selected rule for ``target``, in rule order. A rule that raises loses only its own
+    findings: the failure is reported as MD902 internal-error and the other rules still run.
 
     A rule's findings past ``RULE_CAP`` in one file (hostile or wildly broken input) are counted
     per severity into ``omitted`` instead of being listed, so memory stays bounded and the counts
@@ -86,46 +104,46 @@ def run_rules(ctx: LintContext, rc: ResolvedConfig, target: str,
     for r in rc.rules:
         if target not in r.targets or r.code == INTERNAL_ERROR:
             continue
-        default = r.default_severity(doc.kind)
         found: list[Diagnostic] = []
         try:
             for f in r.check(ctx, rc.options[r.code]):
-                level = rc.severity.get(r.code) or f.severity or default
+                level = rc.level(r, doc.kind, f.severity)
                 if len(found) >= RULE_CAP:
-                    if omitted is not None:
-                        omitted[level] = omitted.get(level, 0) + 1
+                    omitted[level] += 1
                     continue
-                found.append(_diagnostic(r, f, doc, level))
+                found.append(diagnostic(r, f, doc.source, level))
         except Exception as e:  # noqa: BLE001 - a bug in one check must not lose the report
-            found = [_internal_error(r, e, rc)]
+            found = [internal_error(r.name, e, rc, doc.source)]
         out.extend(found)
     return out
 
 
-def _internal_error(failed: Rule, e: Exception, rc: ResolvedConfig) -> Diagnostic:
+def internal_error(what: str, e: Exception, rc: ResolvedConfig, source: SourceMap) -> Diagnostic:
     meta = registry.get(INTERNAL_ERROR)
     text = f"{type(e).__name__}: {e}"
     if len(text) > 200:
         text = text[:197] + "..."
-    return Diagnostic(code=INTERNAL_ERROR, rule=meta.name if meta else "internal-error",
-                      severity=rc.severity.get(INTERNAL_ERROR, "error"),
-                      message=f"Check {failed.name} failed on this file ({text}); the file was not fully "
-                              "checked. Please report this bug with the file",
-                      line=1, column=1, end_line=1, end_column=2, path="")
-
-
-def finish(diags: Iterable[Diagnostic], max_diagnostics: int = 0) -> list[Diagnostic]:
-    """Sort by position; when capped, keep the most severe first so no error hides behind warnings."""
-    diags = list(diags)
-    if max_diagnostics and len(diags) > max_diagnostics:
-        diags.sort(key=lambda d: (-SEVERITY_RANK[d.severity], d.line, d.column, d.code))
-        diags = diags[:max_diagnostics]
-    diags.sort(key=lambda d: (d.line, d.column, d.code, d.path))
-    return diags
+    message = (f"Check {what} failed on this file ({text}); the file was not fully checked. Please "
+               "report this bug with the file")
+    return diagnostic(meta, Finding(message, start=0), source, rc.severity.get(INTERNAL_ERROR, meta.severity))
 
 
 def lint(doc: Document, config: LintConfig | ResolvedConfig | None = None,
-         omitted: dict[str, int] | None = None) -> list[Diagnostic]:
+         omitted: Counter | None = None) -> list[Diagnostic]:
+    """Every selected single-file rule on one document, sorted by position (a convenience for
+    tests and tools; the check pipeline, app/pipeline.py, runs ``run_rules`` and ``finish``)."""
     rc = config if isinstance(config, ResolvedConfig) else resolve(config)
-    ctx = LintContext(doc)
-    return finish(run_rules(ctx, rc, doc.kind, omitted), rc.max_diagnostics)
+    return finish(run_rules(LintContext(doc), rc, doc.kind, omitted if omitted is not None else Counter()))[0]
+
+
+def finish(diags: Iterable[Diagnostic], cap: int = 0) -> tuple[list[Diagnostic], Counter]:
+    """Sort by position; with a cap keep the ``cap`` most severe (errors first, so no error hides
+    behind warnings). Returns (kept, omitted counts per severity)."""
+    diags = sorted(diags, key=lambda d: (d.line, d.column, d.code, d.path))
+    dropped: Counter = Counter()
+    if cap and len(diags) > cap:
+        order = sorted(range(len(diags)), key=lambda i: -SEVERITY_RANK[diags[i].severity])
+        keep = set(order[:cap])
+        dropped.update(diags[i].severity for i in order[cap:])
+        diags = [d for i, d in enumerate(diags) if i in keep]
+    return diags, dropped

@@ -18,15 +18,13 @@ from schemas.source import SourceMap
 
 
 class DefRef(BaseModel):
-    """A file path written in a decl, and (filled by pairing) where it resolved."""
+    """A file path written in a decl (where it resolves is decided by pairing, app/pairing.py)."""
 
-    model_config = ConfigDict(frozen=False)
+    model_config = ConfigDict(frozen=True)
 
     path: str
     start: int
     end: int
-    resolved: str | None = None     # the checked (or on-disk) file it names
-    searched: bool = False          # resolution was authoritative (the files could be looked up)
 
 
 class AnimRef(BaseModel):

@@ -6,8 +6,12 @@ from typing import Literal
 from pydantic import BaseModel, ConfigDict, Field
 
 Severity = Literal["error", "warning", "info"]
-Kind = Literal["md5mesh", "md5anim", "md5camera", "def", "unknown"]
+SEVERITIES: tuple[str, ...] = ("error", "warning", "info")
 SEVERITY_RANK: dict[str, int] = {"info": 1, "warning": 2, "error": 3}
+# the lowest severity that makes a file fail (exit code 1, REST verdict "invalid"); never: none does
+FailOn = Literal["error", "warning", "info", "never"]
+FAIL_ON: tuple[str, ...] = ("error", "warning", "info", "never")
+Kind = Literal["md5mesh", "md5anim", "md5camera", "def", "unknown"]
 
 
 class Diagnostic(BaseModel):

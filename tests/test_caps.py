@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import os
 
-from app.service import InputFile, check_files, make_report
+from tests.helpers import InputFile, check_files, make_report
 from schemas.lexer import ISSUE_CAP
 from schemas.reader import read
 

@@ -268,9 +268,9 @@ def test_explicit_mesh_pairing_runs(tmp_path):
 
 def test_internal_error_exits_2_never_0(tmp_path):
     p = write(tmp_path, "box.md5mesh", MESH_OK)
-    code = ("import sys, app.service as s\n"
+    code = ("import sys, app.pipeline as s\n"
             "def boom(*a, **k): raise RuntimeError('kaboom')\n"
-            "s.check_files = boom\n"
+            "s.check = boom\n"
             "from app.cli import main\n"
             f"sys.exit(main(['check', {str(p)!r}]))\n")
     e = dict(os.environ, PYTHONPATH=str(REPO))

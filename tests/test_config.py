@@ -152,7 +152,7 @@ def test_show_settings_prints_source_and_resolved_values(tmp_path):
 
 
 def test_settings_unit_discovery_cache(tmp_path):
-    from app.settings_file import Discovery
+    from app.config import Discovery
     write(tmp_path, "md5lint.toml", 'ignore = ["MD4"]\n')
     (tmp_path / "a/b").mkdir(parents=True)
     d = Discovery()

@@ -45,8 +45,8 @@ def test_cli_exits_2(crashing_rule, capsys):
 
 
 def test_rest_reports_it_in_a_200_body(crashing_rule):
-    from app.api.work import validate
-    body = json.loads(validate([("crate.md5mesh", BROKEN.read_bytes(), None)], {}, None, "error"))
+    from app.api.work import plan_for, validate
+    body = json.loads(validate([("crate.md5mesh", BROKEN.read_bytes(), None)], plan_for({}, "error"), None))
     assert body["verdict"] == "invalid"
     assert any(d["code"] == "MD902" for d in body["files"][0]["diagnostics"])
 

@@ -3,15 +3,18 @@ from __future__ import annotations
 
 import json
 
+from app.config import Config
 from app.jobs import Item, make_groups
 from test_cli import ANIM_OK, MESH_BAD, MESH_INFO, MESH_OK, run, write
+
+PLAN = Config().plan(disk=True)
 
 
 def items(paths, kinds=None):
     out = []
     for i, p in enumerate(paths):
         k = p.rsplit(".", 1)[-1]
-        out.append(Item(index=i, path=p, disk=p, kind=k if k.startswith("md5") else None))
+        out.append(Item(index=i, path=p, plan=PLAN, read_from=p, kind=k))
     return out
 
 
@@ -25,10 +28,10 @@ def test_folders_with_meshes_and_anims_stay_together():
 
 def test_def_links_folders(tmp_path):
     d = write(tmp_path, "def/imp.def", 'model imp {\n mesh models/imp/imp.md5mesh\n anim idle models/anims/idle.md5anim\n}\n')
-    its = [Item(index=0, path=str(d), disk=str(d)),
-           Item(index=1, path=str(tmp_path / "models/imp/imp.md5mesh"), kind="md5mesh"),
-           Item(index=2, path=str(tmp_path / "models/anims/idle.md5anim"), kind="md5anim"),
-           Item(index=3, path=str(tmp_path / "models/other/o.md5mesh"), kind="md5mesh")]
+    its = [Item(index=0, path=str(d), plan=PLAN, read_from=str(d), kind="def"),
+           Item(index=1, path=str(tmp_path / "models/imp/imp.md5mesh"), plan=PLAN, kind="md5mesh"),
+           Item(index=2, path=str(tmp_path / "models/anims/idle.md5anim"), plan=PLAN, kind="md5anim"),
+           Item(index=3, path=str(tmp_path / "models/other/o.md5mesh"), plan=PLAN, kind="md5mesh")]
     groups = make_groups(its)
     assert [it.index for it in groups[0].items] == [0, 1, 2]
     assert [it.index for it in groups[1].items] == [3]
@@ -63,16 +66,15 @@ def test_parallel_output_identical_to_serial(tmp_path):
 
 def test_pool_is_used_and_matches_in_process(tmp_path, monkeypatch):
     from app import jobs
-    from app.settings_file import Settings
     for i in range(20):
         write(tmp_path, f"d{i}/m.md5mesh", MESH_BAD if i % 2 else MESH_OK)
-    its = [Item(index=i, path=str(tmp_path / f"d{i}/m.md5mesh"), disk=str(tmp_path / f"d{i}/m.md5mesh"),
-                kind="md5mesh", size=100) for i in range(20)]
+    its = [Item(index=i, path=str(tmp_path / f"d{i}/m.md5mesh"), plan=PLAN,
+                read_from=str(tmp_path / f"d{i}/m.md5mesh"), kind="md5mesh", size=100) for i in range(20)]
     groups = make_groups(its)
-    serial = jobs.run(groups, [Settings()], 1)
+    serial = jobs.run(groups, 1)
     called = []
     real = jobs._run_pool
     monkeypatch.setattr(jobs, "_run_pool", lambda *a: called.append(1) or real(*a))
-    parallel = jobs.run(groups, [Settings()], 2)
+    parallel = jobs.run(groups, 2)
     assert called
     assert [r.model_dump() for r in serial] == [r.model_dump() for r in parallel]

@@ -9,7 +9,7 @@ import sys
 import numpy as np
 import pytest
 
-from app.service import InputFile, check_files
+from tests.helpers import InputFile, check_files
 from rules.context import LintContext
 from rules.pair import bounds_do_not_contain_mesh as bounds_rule
 from schemas.reader import read
@@ -187,9 +187,10 @@ def test_rest_style_inputs_never_touch_the_disk(tmp_path, monkeypatch):
     uploads = [InputFile("upload/x.md5mesh", mesh.read_bytes()), InputFile("upload/x_run.md5anim", anim.read_bytes()),
                InputFile("upload/x.def", b"model x { mesh models/x.md5mesh anim run models/x_run.md5anim "
                                          b"anim idle models/missing.md5anim }")]
-    import app.pairing as pairing
-    monkeypatch.setattr(pairing, "_read_disk", lambda *a: pytest.fail("read the disk"))
-    monkeypatch.setattr(pairing, "_discover_defs", lambda *a: pytest.fail("searched the disk"))
+    from app.disk import Disk
+    monkeypatch.setattr(Disk, "document", lambda *a: pytest.fail("read the disk"))
+    monkeypatch.setattr(Disk, "defs_near", lambda *a: pytest.fail("searched the disk"))
+    monkeypatch.setattr("app.pairing.find_ci", lambda *a: pytest.fail("looked up a path"))
     reports = check_files(uploads)
     a = by_name(reports, "x_run.md5anim")
     assert a.pairing == "def" and a.paired_mesh == "upload/x.md5mesh"

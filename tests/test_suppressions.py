@@ -12,6 +12,18 @@ from test_cli import BAD_LINE, MESH_BAD, MESH_OK, run, write
 REPO = Path(__file__).resolve().parent.parent
 
 
+def apply(diags, data: bytes, report_unused: bool = True):
+    """suppressions.apply on raw bytes (MD901 on unless ``report_unused`` is False)."""
+    from types import SimpleNamespace
+
+    from rules.config import LintConfig
+    from rules.engine import resolve
+    from schemas.source import SourceMap
+    doc = SimpleNamespace(source=SourceMap(data), directive_offsets=None, kind="md5mesh")
+    rc = resolve(LintConfig(ignore=() if report_unused else ("MD901",)))
+    return suppressions.apply(diags, doc, rc)
+
+
 def diag(line, code="MD404", rule="degenerate-triangle"):
     return Diagnostic(code=code, rule=rule, severity="info", message="m", line=line, column=1,
                       end_line=line, end_column=2, path="p")
@@ -26,7 +38,7 @@ def with_comment(text: str, line: int, comment: str) -> str:
 def test_same_line_and_next_line_only():
     data = b"a\n// md5lint: ignore[degenerate-triangle] -- known\nb\nc\n"
     code = _code_of("degenerate-triangle")
-    kept, n = suppressions.apply([diag(2, code), diag(3, code), diag(4, code)], data, report_unused=False)
+    kept, n = apply([diag(2, code), diag(3, code), diag(4, code)], data, report_unused=False)
     assert n == 2 and [d.line for d in kept] == [4]
 
 
@@ -39,21 +51,21 @@ def test_codes_prefixes_and_all():
     code = _code_of("degenerate-triangle")
     for sel in (code, code[:3], "ALL", "degenerate-triangle"):
         data = f"x // md5lint: ignore[{sel}]\n".encode()
-        kept, n = suppressions.apply([diag(1, code)], data)
+        kept, n = apply([diag(1, code)], data)
         assert n == 1 and kept == [], sel
 
 
 def test_ignore_file_anywhere():
     code = _code_of("degenerate-triangle")
     data = b"a\nb\nc\n// md5lint: ignore-file[degenerate-triangle]\n"
-    kept, n = suppressions.apply([diag(1, code), diag(3, code)], data)
+    kept, n = apply([diag(1, code), diag(3, code)], data)
     assert n == 2 and kept == []
 
 
 def test_comment_inside_string_is_not_a_directive():
     code = _code_of("degenerate-triangle")
     data = b'shader "a // md5lint: ignore[ALL]"\n'
-    kept, n = suppressions.apply([diag(1, code)], data)
+    kept, n = apply([diag(1, code)], data)
     assert n == 0 and len(kept) == 1
     assert suppressions.parse(b'/* // md5lint: ignore[ALL] */\n') == []
 
@@ -61,7 +73,7 @@ def test_comment_inside_string_is_not_a_directive():
 def test_unused_and_unknown_entries_are_md901():
     code = _code_of("degenerate-triangle")
     data = b"a // md5lint: ignore[degenerate-triangle, no-such-rule] -- why\nb\nc\n"
-    kept, n = suppressions.apply([diag(3, code)], data)
+    kept, n = apply([diag(3, code)], data)
     md901 = [d for d in kept if d.code == "MD901"]
     assert n == 0 and len(md901) == 2
     assert md901[0].rule == "unused-suppression" and md901[0].severity == "info"
@@ -72,7 +84,7 @@ def test_unused_and_unknown_entries_are_md901():
 def test_multiple_entries_partly_used():
     code = _code_of("degenerate-triangle")
     data = b"a // md5lint: ignore[degenerate-triangle, MD9] -- x\n"
-    kept, n = suppressions.apply([diag(1, code)], data)
+    kept, n = apply([diag(1, code)], data)
     assert n == 1 and [d.code for d in kept] == ["MD901"]
 
 

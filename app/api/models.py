@@ -52,3 +52,34 @@ class VersionInfo(BaseModel):
     version: str
     rules: int
     python: str
+
+
+_BINARY = {"type": "string", "format": "binary"}
+VALIDATE_BODY = {
+    "requestBody": {
+        "required": True,
+        "description": (
+            "Either a multipart form with one or more `file` parts (a mesh with its anims; the "
+            "response has one entry per file) and an optional `mesh` field naming the mesh, or "
+            "the raw bytes of one file (name it with `?filename=` or force its kind with "
+            "`?kind=`)."),
+        "content": {
+            "multipart/form-data": {
+                "schema": {
+                    "type": "object",
+                    "required": ["file"],
+                    "properties": {
+                        "file": {"type": "array", "items": _BINARY,
+                                 "description": "One or more .md5mesh / .md5anim / .md5camera files"},
+                        "mesh": {"type": "string",
+                                 "description": "File name of the uploaded md5mesh every anim is "
+                                                "checked against (default: automatic pairing)"},
+                    },
+                },
+                "encoding": {"file": {"contentType": "application/octet-stream"}},
+            },
+            "application/octet-stream": {"schema": _BINARY},
+            "text/plain": {"schema": {"type": "string"}},
+        },
+    }
+}

@@ -8,17 +8,14 @@ from typing import Annotated, Literal
 import anyio.to_thread
 from fastapi import APIRouter, Depends, Query, Request
 from fastapi.responses import HTMLResponse, JSONResponse, Response
-from starlette.datastructures import UploadFile
-from starlette.requests import ClientDisconnect
 
 from app import __version__
-from app.api import ruledocs, work
+from app.api import ruledocs, uploads, work
 from app.api.cache import cache_key
 from app.api.deps import get_pool, require_token
-from app.api.models import Health, Ready, RuleDetail, ValidationReport, VersionInfo
+from app.api.models import VALIDATE_BODY, Health, Ready, RuleDetail, ValidationReport, VersionInfo
 from app.api.pool import QueueFull, ValidationPool, WorkerCrashed
 from app.api.problems import Problem, responses
-from app.api.uploads import KIND_ALIASES, sanitise_name
 from app.settings import Settings, get_settings
 from rules import registry
 from rules.engine import ConfigError
@@ -28,43 +25,10 @@ log = logging.getLogger("md5lint.api")
 probes = APIRouter(tags=["service"])
 api = APIRouter(dependencies=[Depends(require_token)])
 
-RAW_TYPES = ("application/octet-stream", "text/plain")
-MAX_FORM_FIELD = 64 * 1024
-MAX_FILES = 256
 HASH_INLINE_BYTES = 1024 * 1024
 
-_BINARY = {"type": "string", "format": "binary"}
-VALIDATE_BODY = {
-    "requestBody": {
-        "required": True,
-        "description": (
-            "Either a multipart form with one or more `file` parts (a mesh with its anims; the "
-            "response has one entry per file) and an optional `mesh` field naming the mesh, or "
-            "the raw bytes of one file (name it with `?filename=` or force its kind with "
-            "`?kind=`)."),
-        "content": {
-            "multipart/form-data": {
-                "schema": {
-                    "type": "object",
-                    "required": ["file"],
-                    "properties": {
-                        "file": {"type": "array", "items": _BINARY,
-                                 "description": "One or more .md5mesh / .md5anim / .md5camera files"},
-                        "mesh": {"type": "string",
-                                 "description": "File name of the uploaded md5mesh every anim is "
-                                                "checked against (default: automatic pairing)"},
-                    },
-                },
-                "encoding": {"file": {"contentType": "application/octet-stream"}},
-            },
-            "application/octet-stream": {"schema": _BINARY},
-            "text/plain": {"schema": {"type": "string"}},
-        },
-    }
-}
-
 Kind = Literal["md5mesh", "md5anim", "md5camera", "def", "mesh", "anim", "camera"]
-FailOn = Literal["error", "warning", "info", "never", "none"]
+FailOn = Literal["error", "warning", "info", "never", "none"]    # none: an alias of never
 
 
 def _selectors(values: list[str] | None) -> tuple[str, ...]:
@@ -72,39 +36,6 @@ def _selectors(values: list[str] | None) -> tuple[str, ...]:
     for v in values or ():
         out.extend(s.strip() for s in v.split(",") if s.strip())
     return tuple(out)
-
-
-def _media_type(request: Request) -> str:
-    return request.headers.get("content-type", "").split(";", 1)[0].strip().lower()
-
-
-def _has_body(request: Request) -> bool:
-    length = request.headers.get("content-length")
-    if length is not None:
-        return length.strip() not in ("", "0")
-    return "transfer-encoding" in request.headers
-
-
-async def _read_raw(request: Request) -> bytes:
-    buf = bytearray()
-    async for chunk in request.stream():
-        buf += chunk
-    return bytes(buf)
-
-
-async def _read_multipart(request: Request) -> tuple[list[tuple[str, bytes, str | None]], str | None]:
-    files: list[tuple[str, bytes, str | None]] = []
-    mesh: str | None = None
-    async with request.form(max_files=MAX_FILES, max_fields=64, max_part_size=MAX_FORM_FIELD) as form:
-        for key, value in form.multi_items():
-            if key == "file":
-                if not isinstance(value, UploadFile):
-                    raise Problem(400, "A `file` part must be a file upload (a part with a filename).")
-                data = await value.read()
-                files.append((sanitise_name(value.filename), data, None))
-            elif key == "mesh" and isinstance(value, str) and value.strip():
-                mesh = value
-    return files, mesh
 
 
 @api.post(
@@ -129,62 +60,32 @@ async def validate(
                                       description="File name of the uploaded mesh the anims pair with")] = None,
     pool: ValidationPool = Depends(get_pool),
 ) -> Response:
-    config: dict = {}
+    query: dict = {}
     if select is not None:
-        config["select"] = _selectors(select)
+        query["select"] = _selectors(select)
     if ignore is not None:
-        config["ignore"] = _selectors(ignore)
+        query["ignore"] = _selectors(ignore)
+    fail_on = "never" if fail_on == "none" else fail_on
     try:
-        work.check_config(config)
+        plan = work.plan_for(query, fail_on)
     except ConfigError as e:
         raise Problem(422, str(e), errors=[{"location": "query", "message": str(e)}]) from None
-
-    media = _media_type(request)
-    if not media:
-        if not _has_body(request):
-            raise Problem(400, "No file: send multipart/form-data with a `file` part, or the raw "
-                               "file as application/octet-stream or text/plain.")
-        raise Problem(415, "A Content-Type is required: multipart/form-data, "
-                           "application/octet-stream or text/plain.")
-    if media != "multipart/form-data" and media not in RAW_TYPES:
-        raise Problem(415, f"Unsupported Content-Type {media!r}: use multipart/form-data, "
-                           "application/octet-stream or text/plain.")
+    media = uploads.check_media_type(request)
     if pool.full:
         _busy(request)
-
-    try:
-        if media == "multipart/form-data":
-            files, form_mesh = await _read_multipart(request)
-            mesh = form_mesh or mesh
-            if not files:
-                raise Problem(400, "No file: the form has no `file` part.")
-        else:
-            data = await _read_raw(request)
-            if not data and filename is None and kind is None:
-                raise Problem(400, "No file: the request body is empty.")
-            forced = KIND_ALIASES[kind] if kind else None
-            files = [(sanitise_name(filename, default="-"), data, forced)]
-    except ClientDisconnect:
-        raise Problem(400, "The client closed the connection before the body was complete.") from None
-
-    if mesh is not None:
-        mesh = sanitise_name(mesh)
-        if mesh not in {name for name, _, _ in files}:
-            raise Problem(422, f"mesh {mesh!r} is not one of the uploaded files.",
-                          errors=[{"location": "mesh", "message": "not an uploaded file name"}])
-
+    files, mesh = await uploads.read_files(request, media, filename=filename, kind=kind, mesh=mesh)
     cache = request.app.state.cache
     key = None
     if cache.enabled:
         if sum(len(d) for _, d, _ in files) > HASH_INLINE_BYTES:   # hashlib releases the GIL
-            key = await anyio.to_thread.run_sync(cache_key, files, config, mesh, fail_on)
+            key = await anyio.to_thread.run_sync(cache_key, files, query, mesh, fail_on)
         else:
-            key = cache_key(files, config, mesh, fail_on)
+            key = cache_key(files, query, mesh, fail_on)
         hit = cache.get(key)
         if hit is not None:
             return Response(content=hit, media_type="application/json")
     try:
-        body = await pool.run(work.validate, files, config, mesh, fail_on)
+        body = await pool.run(work.validate, files, plan, mesh)
     except QueueFull:
         _busy(request)
     except WorkerCrashed:

@@ -1,8 +1,20 @@
-"""Reading uploads: client file names are display labels only, never paths."""
+"""Reading uploads: the request body (multipart or raw) into (name, bytes, forced kind) files.
+
+Client file names are display labels only, never paths.
+"""
 from __future__ import annotations
 
 import re
 import unicodedata
+
+from starlette.datastructures import UploadFile
+from starlette.requests import ClientDisconnect, Request
+
+from app.api.problems import Problem
+
+RAW_TYPES = ("application/octet-stream", "text/plain")
+MAX_FORM_FIELD = 64 * 1024
+MAX_FILES = 256
 
 MAX_NAME = 200
 _BAD = re.compile(r"[\x00-\x1f\x7f]")
@@ -32,3 +44,74 @@ def sanitise_name(name: str | None, default: str = "upload") -> str:
         else:
             name = name[:MAX_NAME]
     return name
+
+
+def _media_type(request: Request) -> str:
+    return request.headers.get("content-type", "").split(";", 1)[0].strip().lower()
+
+
+def _has_body(request: Request) -> bool:
+    length = request.headers.get("content-length")
+    if length is not None:
+        return length.strip() not in ("", "0")
+    return "transfer-encoding" in request.headers
+
+
+def check_media_type(request: Request) -> str:
+    """The request's media type, or a 400/415 problem (before any of the body is read)."""
+    media = _media_type(request)
+    if not media:
+        if not _has_body(request):
+            raise Problem(400, "No file: send multipart/form-data with a `file` part, or the raw "
+                               "file as application/octet-stream or text/plain.")
+        raise Problem(415, "A Content-Type is required: multipart/form-data, "
+                           "application/octet-stream or text/plain.")
+    if media != "multipart/form-data" and media not in RAW_TYPES:
+        raise Problem(415, f"Unsupported Content-Type {media!r}: use multipart/form-data, "
+                           "application/octet-stream or text/plain.")
+    return media
+
+
+async def _read_raw(request: Request) -> bytes:
+    buf = bytearray()
+    async for chunk in request.stream():
+        buf += chunk
+    return bytes(buf)
+
+
+async def _read_multipart(request: Request) -> tuple[list[tuple[str, bytes, str | None]], str | None]:
+    files: list[tuple[str, bytes, str | None]] = []
+    mesh: str | None = None
+    async with request.form(max_files=MAX_FILES, max_fields=64, max_part_size=MAX_FORM_FIELD) as form:
+        for key, value in form.multi_items():
+            if key == "file":
+                if not isinstance(value, UploadFile):
+                    raise Problem(400, "A `file` part must be a file upload (a part with a filename).")
+                files.append((sanitise_name(value.filename), await value.read(), None))
+            elif key == "mesh" and isinstance(value, str) and value.strip():
+                mesh = value
+    return files, mesh
+
+
+async def read_files(request: Request, media: str, *, filename: str | None, kind: str | None,
+                     mesh: str | None) -> tuple[list[tuple[str, bytes, str | None]], str | None]:
+    """(files, mesh) of the request: multipart ``file`` parts (and a ``mesh`` field), or the raw body."""
+    try:
+        if media == "multipart/form-data":
+            files, form_mesh = await _read_multipart(request)
+            mesh = form_mesh or mesh
+            if not files:
+                raise Problem(400, "No file: the form has no `file` part.")
+        else:
+            data = await _read_raw(request)
+            if not data and filename is None and kind is None:
+                raise Problem(400, "No file: the request body is empty.")
+            files = [(sanitise_name(filename, default="-"), data, KIND_ALIASES[kind] if kind else None)]
+    except ClientDisconnect:
+        raise Problem(400, "The client closed the connection before the body was complete.") from None
+    if mesh is not None:
+        mesh = sanitise_name(mesh)
+        if mesh not in {name for name, _, _ in files}:
+            raise Problem(422, f"mesh {mesh!r} is not one of the uploaded files.",
+                          errors=[{"location": "mesh", "message": "not an uploaded file name"}])
+    return files, mesh

@@ -1,54 +1,34 @@
 """The validation job itself: plain data in, JSON bytes out.
 
-It runs in a pool worker (a process by default), so everything here is picklable and
-top-level. It calls the same service function as the CLI.
+It runs in a pool worker (a process by default), so everything here is picklable and top-level.
+It runs the same check pipeline as the CLI (app/pipeline.py), with the Plan the route built from
+the request's parameters (``plan_for``: the REST service never reads the disk).
 """
 from __future__ import annotations
 
 import json
 
-from schemas.report import SEVERITY_RANK
 
-FAIL_ON = ("error", "warning", "info", "never", "none")
-
-
-def verdict(report: dict, fail_on: str) -> str:
-    """``invalid`` when any diagnostic is at or above ``fail_on`` (``never``/``none``: never)."""
-    if fail_on in ("never", "none"):
-        return "valid"
-    threshold = SEVERITY_RANK[fail_on]
-    for f in report["files"]:
-        for d in f["diagnostics"]:
-            if SEVERITY_RANK.get(d["severity"], 0) >= threshold:
-                return "invalid"
-    return "valid"
-
-
-def validate(files: list[tuple[str, bytes, str | None]], config: dict, mesh: str | None,
-             fail_on: str) -> bytes:
-    """Check ``files`` (name, data, forced kind) together; return the report JSON with verdict.
-
-    The same steps as ``md5lint check --isolated --format json``: one ``check_files`` call, which
-    also applies the inline ``// md5lint: ignore[...]`` suppressions (and MD901) of each file.
-    """
-    from app.service import InputFile, check_files, make_report
+def plan_for(query: dict, fail_on: str):
+    """The Plan of a request's parameters (raises ``rules.engine.ConfigError``: the route answers 422)."""
+    from app.plan import Plan
     from rules.config import LintConfig
     from rules.engine import resolve
 
-    rc = resolve(LintConfig(**config))
-    inputs = [InputFile(path=name, data=data, kind=kind) for name, data, kind in files]
-    reports = check_files(inputs, rc, mesh=mesh, disk=False)
+    return Plan(rc=resolve(LintConfig(**query)), fail_on=fail_on, disk=False)
+
+
+def validate(files: list[tuple[str, bytes, str | None]], plan, mesh: str | None) -> bytes:
+    """Check ``files`` (name, data, forced kind) together; return the report JSON with its verdict.
+
+    The same steps as ``md5lint check --isolated --format json`` (inline suppressions included),
+    without disk access."""
+    from app.pipeline import InputFile, check, make_report, verdict
+
+    reports = check(plan, [InputFile(path=name, data=data, kind=kind) for name, data, kind in files], mesh)
     report = make_report(reports).model_dump(mode="json")
-    report["verdict"] = verdict(report, fail_on)
+    report["verdict"] = verdict((fr, plan.fail_on) for fr in reports)
     return json.dumps(report, ensure_ascii=False, separators=(",", ":")).encode()
-
-
-def check_config(config: dict) -> None:
-    """Raise ``rules.engine.ConfigError`` for unknown selectors (cheap; runs in the event loop)."""
-    from rules.config import LintConfig
-    from rules.engine import resolve
-
-    resolve(LintConfig(**config))
 
 
 def worker_init(parent_pid: int) -> None:
@@ -69,7 +49,7 @@ def worker_init(parent_pid: int) -> None:
 def warm_up() -> bool:
     """Import the engine and build the rule catalogue once in a fresh worker."""
     from rules import registry
-    import app.service  # noqa: F401
+    import app.pipeline  # noqa: F401
     import schemas.reader  # noqa: F401
 
     registry.all_rules()

@@ -5,7 +5,7 @@ Modules are imported only when their format is used, so the check path stays lig
 from __future__ import annotations
 
 import importlib
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Callable
 
 FORMATS: dict[str, str] = {
@@ -28,7 +28,29 @@ class RenderContext:
     source: Callable[[str], bytes | None] = lambda path: None   # file bytes by report path
     statistics: bool = False
     fold_threshold: int = FOLD_THRESHOLD
-    extra: dict = field(default_factory=dict)
+
+
+def source_reader(given: dict[str, bytes]) -> Callable[[str], bytes | None]:
+    """File bytes by report path: the given ones (stdin), else read from disk (None if unreadable)."""
+    def source(path: str) -> bytes | None:
+        if path in given:
+            return given[path]
+        try:
+            with open(path, "rb") as fh:
+                return fh.read()
+        except OSError:
+            return None
+    return source
+
+
+def write_files(report, outputs: list[tuple[str, str]], source) -> None:
+    """``--output FORMAT:PATH``: render each format into its file (OSError when it cannot be written)."""
+    from pathlib import Path
+    for fmt, path in outputs:
+        text = render(fmt, RenderContext(report=report, source=source))
+        Path(path).parent.mkdir(parents=True, exist_ok=True)
+        with open(path, "w", encoding="utf-8", newline="\n") as fh:
+            fh.write(text)
 
 
 def render(fmt: str, ctx: RenderContext) -> str:

@@ -1,6 +1,6 @@
 """MD8xx: Doom 3 .def ``model`` declarations (engine-behaviour.md §6.3).
 
-The refs' ``resolved``/``searched`` fields are filled by app/pairing.py before these rules run.
+Which decl paths were looked up and not found is decided by app/pairing.py (``ctx.missing_refs``).
 Decl parsing uses LEXFL_NOFATALERRORS, so every .def problem is a warning: the engine prints it and
 makes the decl a default decl (§6.3).
 """

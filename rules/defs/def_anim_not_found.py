@@ -40,6 +40,6 @@ from rules.defs import refs
 @rule(code="MD802", name="def-anim-not-found", severity="warning", targets=("def",))
 def check(ctx: LintContext, options: NoOptions) -> Iterator[Finding]:
     for m, ref in refs(ctx.doc, "anim"):
-        if ref.searched and ref.resolved is None and ref.path.endswith(".md5anim"):
+        if ref.start in ctx.missing_refs and ref.path.endswith(".md5anim"):
             yield Finding(f"Model {m.name!r}: anim {ref.path!r} not found (the engine warns \x27Couldn\x27t load anim\x27 "
                           "and the decl defaults)", start=ref.start, end=ref.end, path=f"models[{m.name}].anim")

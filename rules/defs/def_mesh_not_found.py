@@ -40,6 +40,6 @@ from rules.defs import refs
 @rule(code="MD801", name="def-mesh-not-found", severity="warning", targets=("def",))
 def check(ctx: LintContext, options: NoOptions) -> Iterator[Finding]:
     for m, ref in refs(ctx.doc, "mesh"):
-        if ref.searched and ref.resolved is None and ref.path.lower().endswith(".md5mesh"):
+        if ref.start in ctx.missing_refs and ref.path.lower().endswith(".md5mesh"):
             yield Finding(f"Model {m.name!r}: mesh {ref.path!r} not found (the engine uses the default model and "
                           f"warns \x27Model defaulted\x27)", start=ref.start, end=ref.end, path=f"models[{m.name}].mesh")

@@ -12,7 +12,10 @@ from schemas.source import SourceMap
 
 
 def read(data: bytes, kind: str | None = None) -> Document:
-    """Read one file. ``kind`` is md5mesh / md5anim / md5camera, or None to sniff the content."""
+    """Read one file. ``kind`` is md5mesh / md5anim / md5camera / def, or None to sniff the content."""
+    if kind == "def":
+        from schemas.defs import read_def
+        return read_def(bytes(data))
     doc = _read(bytes(data), kind)
     fill_paths(doc)
     return doc

@@ -1,4 +1,8 @@
-"""Decide which MD5 format a file is: by extension, else by its keywords."""
+"""Decide which kind a file is: md5mesh, md5anim, md5camera, def or unknown.
+
+``kind_of`` is the one place this is decided (the CLI, the pipeline, grouping and the REST service
+all call it): a forced kind wins, then the file name's extension, then the content's keywords.
+"""
 from __future__ import annotations
 
 import re
@@ -30,3 +34,14 @@ def sniff_kind(data: bytes) -> str:
         if any(w in head for w in words) and pattern.search(head):
             return kind
     return "unknown"
+
+
+def kind_of(name: str | None, data: bytes | None = None, forced: str | None = None) -> str:
+    """The kind of a file: ``forced`` if given, else by extension, else sniffed from ``data``
+    (its first 64 KB are enough), else "unknown"."""
+    if forced:
+        return forced
+    by_name = kind_from_name(name)
+    if by_name is not None:
+        return by_name
+    return sniff_kind(data) if data else "unknown"

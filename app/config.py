@@ -6,8 +6,10 @@ as in ruff); in one folder ``md5lint.toml`` beats ``.md5lint.toml`` beats ``pypr
 pyproject without a ``[tool.md5lint]`` table is skipped). ``--config PATH`` uses one file for
 every input; ``--isolated`` uses none.
 
-Every key, rule selector and value is validated: a mistake raises ``SettingsError`` with the file
-name, and the CLI exits with code 2.
+Every key, rule selector and value is validated: a mistake raises ``ConfigError`` with the file
+name, and the CLI exits with code 2. A ``Config`` is one configuration layer; ``Config.plan()`` turns
+it into the check pipeline's ``Plan`` (app/plan.py). (Service settings, from ``MD5LINT_*``
+environment variables, are another thing: ``app.settings.Settings``.)
 """
 from __future__ import annotations
 
@@ -18,20 +20,18 @@ from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
+from app.plan import relative
+from rules.engine import ConfigError
+from schemas.report import FAIL_ON, SEVERITIES
+
 CONFIG_NAMES = ("md5lint.toml", ".md5lint.toml", "pyproject.toml")
-LEVELS = ("error", "warning", "info")
-FAIL_ON = ("error", "warning", "info", "never")
 KEYS = ("select", "extend-select", "ignore", "per-file-ignores", "severity", "fail-on",
         "max-diagnostics-per-file", "rules", "exclude")
 
 
-class SettingsError(ValueError):
-    """A configuration file or option that cannot be used (exit code 2)."""
-
-
 @dataclass(frozen=True)
-class Settings:
-    """One configuration layer: a file's settings (``source``) or the defaults (``source=None``)."""
+class Config:
+    """One configuration layer: a file's configuration (``source``) or the defaults (``source=None``)."""
 
     source: Path | None = None
     select: tuple[str, ...] | None = None
@@ -50,7 +50,7 @@ class Settings:
         return self.source.parent if self.source else Path.cwd()
 
     def with_cli(self, *, select=None, extend_select=(), ignore=(), fail_on=None,
-                 severity=()) -> "Settings":
+                 severity=(), cap: int | None = None) -> "Config":
         """CLI options over this layer: --select replaces, --extend-select/--ignore/--severity add."""
         return replace(
             self,
@@ -58,7 +58,8 @@ class Settings:
             extend_select=(*self.extend_select, *extend_select) if select is None else tuple(extend_select),
             ignore=(*self.ignore, *ignore),
             severity=(*self.severity, *severity),
-            fail_on=fail_on or self.fail_on)
+            fail_on=fail_on or self.fail_on,
+            max_diagnostics_per_file=cap if cap is not None else self.max_diagnostics_per_file)
 
     # ---- to the engine -------------------------------------------------------------------
     def lint_config(self):
@@ -68,8 +69,7 @@ class Settings:
             extend_select=self.extend_select,
             ignore=self.ignore,
             severity=dict(self.severity),
-            options={name: dict(opts) for name, opts in self.rules},
-            max_diagnostics=0)   # the CLI caps after suppressions (app.cli)
+            options={name: dict(opts) for name, opts in self.rules})
 
     @property
     def effective_fail_on(self) -> str:
@@ -79,31 +79,29 @@ class Settings:
     def cap(self) -> int:
         return self.max_diagnostics_per_file or 0
 
+    def plan(self, *, disk: bool, inline_suppressions: bool = True, baseline=None):
+        """The check pipeline's Plan for the files this layer applies to (raises ConfigError)."""
+        from app.plan import Plan
+        from rules.engine import resolve
+        try:
+            rc = resolve(self.lint_config())
+        except ConfigError as e:
+            raise ConfigError(f"{self.source or 'command line'}: {e}") from None
+        return Plan(rc=rc, fail_on=self.effective_fail_on, cap=self.cap,
+                    inline_suppressions=inline_suppressions, per_file_ignores=self.per_file_ignores,
+                    root=str(self.root), disk=disk, baseline=baseline)
+
     def excludes(self, file_path: str) -> bool:
         """True when an ``exclude`` glob matches the file, its name, or one of its folders."""
         if not self.exclude:
             return False
-        parts = _relative(file_path, self.root).split("/")
+        parts = relative(file_path, self.root).split("/")
         candidates = ["/".join(parts[:i]) for i in range(1, len(parts) + 1)] + [parts[-1]]
         for pattern in self.exclude:
             pat = pattern[2:] if pattern.startswith("./") else pattern.rstrip("/")
             if any(fnmatch.fnmatchcase(c, pat) for c in candidates):
                 return True
         return False
-
-    def ignored_for(self, file_path: str) -> tuple[str, ...]:
-        """Selectors that per-file-ignores disable for one file (matched relative to root)."""
-        if not self.per_file_ignores:
-            return ()
-        rel = _relative(file_path, self.root)
-        base = rel.rsplit("/", 1)[-1]
-        out: list[str] = []
-        for pattern, sels in self.per_file_ignores:
-            pat = pattern[2:] if pattern.startswith("./") else pattern
-            target = rel if "/" in pat else base
-            if fnmatch.fnmatchcase(target, pat) or fnmatch.fnmatchcase(rel, pat):
-                out.extend(sels)
-        return tuple(out)
 
     def describe(self) -> dict[str, Any]:
         return {
@@ -120,15 +118,6 @@ class Settings:
         }
 
 
-def _relative(file_path: str, root: Path) -> str:
-    p = Path(file_path)
-    try:
-        p = p.resolve().relative_to(root.resolve())
-    except (ValueError, OSError):
-        pass
-    return p.as_posix()
-
-
 # ---- parsing and validation ------------------------------------------------------------------
 
 def _suggest(word: str, choices) -> str:
@@ -141,11 +130,11 @@ def _selectors(value: Any, where: str, origin: str) -> tuple[str, ...]:
     if isinstance(value, str):
         value = [value]
     if not isinstance(value, list) or not all(isinstance(v, str) for v in value):
-        raise SettingsError(f"{origin}: {where} must be a list of rule codes, code prefixes or names")
+        raise ConfigError(f"{origin}: {where} must be a list of rule codes, code prefixes or names")
     for v in value:
         if not registry.is_valid_selector(v):
             names = [r.name for r in registry.all_rules()] + [r.code for r in registry.all_rules()]
-            raise SettingsError(f"{origin}: {where}: unknown rule or code {v!r}{_suggest(v, names)}")
+            raise ConfigError(f"{origin}: {where}: unknown rule or code {v!r}{_suggest(v, names)}")
     return tuple(v.strip() for v in value)
 
 
@@ -155,27 +144,27 @@ def validate_selectors(values, where: str, origin: str = "command line") -> tupl
 
 def validate_severity(mapping: Any, origin: str) -> tuple[tuple[str, str], ...]:
     if not isinstance(mapping, dict):
-        raise SettingsError(f"{origin}: severity must be a table of rule = level")
+        raise ConfigError(f"{origin}: severity must be a table of rule = level")
     out = []
     for sel, level in mapping.items():
         _selectors([sel], f"severity.{sel}", origin)
-        if level not in LEVELS:
-            raise SettingsError(f"{origin}: severity.{sel}: {level!r} is not one of {', '.join(LEVELS)}")
+        if level not in SEVERITIES:
+            raise ConfigError(f"{origin}: severity.{sel}: {level!r} is not one of {', '.join(SEVERITIES)}")
         out.append((sel, level))
     return tuple(out)
 
 
-def parse_table(table: dict[str, Any], source: Path | None, origin: str | None = None) -> Settings:
-    """Validate one ``[tool.md5lint]`` table into Settings."""
+def parse_table(table: dict[str, Any], source: Path | None, origin: str | None = None) -> Config:
+    """Validate one ``[tool.md5lint]`` table into a Config."""
     origin = origin or str(source)
     if not isinstance(table, dict):
-        raise SettingsError(f"{origin}: [tool.md5lint] must be a table")
+        raise ConfigError(f"{origin}: [tool.md5lint] must be a table")
     for key in table:
         if key not in KEYS:
             hint = _suggest(key, KEYS)
             if "_" in key and key.replace("_", "-") in KEYS:
                 hint = f" (use {key.replace('_', '-')!r})"
-            raise SettingsError(f"{origin}: unknown key {key!r}{hint}; known keys: {', '.join(KEYS)}")
+            raise ConfigError(f"{origin}: unknown key {key!r}{hint}; known keys: {', '.join(KEYS)}")
     kw: dict[str, Any] = {"source": source}
     if "select" in table:
         kw["select"] = _selectors(table["select"], "select", origin)
@@ -186,12 +175,12 @@ def parse_table(table: dict[str, Any], source: Path | None, origin: str | None =
     if "exclude" in table:
         ex = table["exclude"]
         if not isinstance(ex, list) or not all(isinstance(g, str) and g for g in ex):
-            raise SettingsError(f"{origin}: exclude must be a list of glob strings")
+            raise ConfigError(f"{origin}: exclude must be a list of glob strings")
         kw["exclude"] = tuple(ex)
     if "per-file-ignores" in table:
         pfi = table["per-file-ignores"]
         if not isinstance(pfi, dict):
-            raise SettingsError(f"{origin}: per-file-ignores must be a table of glob = [rules]")
+            raise ConfigError(f"{origin}: per-file-ignores must be a table of glob = [rules]")
         kw["per_file_ignores"] = tuple(
             (glob, _selectors(sels, f"per-file-ignores.{glob!r}", origin)) for glob, sels in pfi.items())
     if "severity" in table:
@@ -199,70 +188,70 @@ def parse_table(table: dict[str, Any], source: Path | None, origin: str | None =
     if "fail-on" in table:
         v = table["fail-on"]
         if v not in FAIL_ON:
-            raise SettingsError(f"{origin}: fail-on: {v!r} is not one of {', '.join(FAIL_ON)}")
+            raise ConfigError(f"{origin}: fail-on: {v!r} is not one of {', '.join(FAIL_ON)}")
         kw["fail_on"] = v
     if "max-diagnostics-per-file" in table:
         v = table["max-diagnostics-per-file"]
         if isinstance(v, bool) or not isinstance(v, int) or v < 0:
-            raise SettingsError(f"{origin}: max-diagnostics-per-file must be an integer >= 0 (0 = no cap)")
+            raise ConfigError(f"{origin}: max-diagnostics-per-file must be an integer >= 0 (0 = no cap)")
         kw["max_diagnostics_per_file"] = v
     if "rules" in table:
         kw["rules"] = _rule_options(table["rules"], origin)
-    settings = Settings(**kw)
-    _check_engine(settings, origin)
-    return settings
+    config = Config(**kw)
+    _check_engine(config, origin)
+    return config
 
 
 def _rule_options(rules_table: Any, origin: str):
     from rules import registry
     if not isinstance(rules_table, dict):
-        raise SettingsError(f"{origin}: rules must be a table of [rules.<rule-name>] tables")
+        raise ConfigError(f"{origin}: rules must be a table of [rules.<rule-name>] tables")
     out = []
     for name, opts in rules_table.items():
         r = registry.get(name)
         if r is None:
             names = [x.name for x in registry.all_rules()]
-            raise SettingsError(f"{origin}: rules.{name}: unknown rule{_suggest(name, names)}")
+            raise ConfigError(f"{origin}: rules.{name}: unknown rule{_suggest(name, names)}")
         if not isinstance(opts, dict):
-            raise SettingsError(f"{origin}: rules.{name} must be a table of options")
+            raise ConfigError(f"{origin}: rules.{name} must be a table of options")
         fields = set(r.options.model_fields)
         conv = []
         for k, v in opts.items():
             key = k.replace("-", "_")
             if key not in fields:
                 known = ", ".join(sorted(f.replace("_", "-") for f in fields)) or "none"
-                raise SettingsError(f"{origin}: rules.{name}: unknown option {k!r} (options: {known})")
+                raise ConfigError(f"{origin}: rules.{name}: unknown option {k!r} (options: {known})")
             conv.append((key, v))
         out.append((r.name, tuple(conv)))
     return tuple(out)
 
 
-def _check_engine(settings: Settings, origin: str) -> None:
+def _check_engine(config: Config, origin: str) -> None:
     """Let the engine validate option values (types, ranges) now, with the file named."""
-    from rules.engine import ConfigError, resolve
+    from rules.engine import resolve
     try:
-        resolve(settings.lint_config())
+        resolve(config.lint_config())
     except ConfigError as e:
-        raise SettingsError(f"{origin}: {e}") from None
+        raise ConfigError(f"{origin}: {e}") from None
 
 
-def load_file(path: Path) -> Settings:
+def load_file(path: Path) -> Config:
     """Read a config file given explicitly (``--config``) or found by discovery."""
     import tomllib
     try:
         data = tomllib.loads(path.read_text(encoding="utf-8"))
     except FileNotFoundError:
-        raise SettingsError(f"config file not found: {path}") from None
+        raise ConfigError(f"config file not found: {path}") from None
     except (OSError, UnicodeDecodeError) as e:
-        raise SettingsError(f"cannot read config file {path}: {e}") from None
+        raise ConfigError(f"cannot read config file {path}: {e}") from None
     except tomllib.TOMLDecodeError as e:
-        raise SettingsError(f"{path}: invalid TOML: {e}") from None
+        raise ConfigError(f"{path}: invalid TOML: {e}") from None
     if path.name == "pyproject.toml":
         table = data.get("tool", {}).get("md5lint")
         if table is None:
             if "md5lint" in data:
-                raise SettingsError(f"{path}: use a [tool.md5lint] table in pyproject.toml")
-            return Settings(source=path)
+                raise ConfigError(f"{path}: use a [tool.md5lint] table in pyproject.toml")
+            return Config(source=path)
         return parse_table(table, path)
     return parse_table(data, path)
 
@@ -285,14 +274,14 @@ class Discovery:
     """Finds and caches the closest configuration for each folder."""
 
     def __init__(self, *, config: Path | None = None, isolated: bool = False):
-        self._defaults: Settings | None = None
-        self.fixed: Settings | None = None
+        self._defaults: Config | None = None
+        self.fixed: Config | None = None
         if isolated:
-            self.fixed = Settings()
+            self.fixed = Config()
         elif config is not None:
             self.fixed = load_file(config)
         self._by_dir: dict[str, Path | None] = {}
-        self._loaded: dict[Path, Settings] = {}
+        self._loaded: dict[Path, Config] = {}
 
     def config_path_for_dir(self, folder: Path) -> Path | None:
         key = str(folder)
@@ -310,8 +299,8 @@ class Discovery:
         self._by_dir[key] = found
         return found
 
-    def for_path(self, path: str | os.PathLike | None) -> Settings:
-        """Settings for a file (or, for stdin/None, the current folder)."""
+    def for_path(self, path: str | os.PathLike | None) -> Config:
+        """The configuration of a file (or, for stdin/None, of the current folder)."""
         if self.fixed is not None:
             return self.fixed
         start = Path(path).absolute().parent if path else Path.cwd()
@@ -319,7 +308,7 @@ class Discovery:
         if cfg is None:
             # one shared defaults object, so files without a configuration are checked (and paired) together
             if self._defaults is None:
-                self._defaults = Settings()
+                self._defaults = Config()
             return self._defaults
         if cfg not in self._loaded:
             self._loaded[cfg] = load_file(cfg)
