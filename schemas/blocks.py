@@ -1,20 +1,68 @@
-"""Columnar row blocks shared by the formats.
+"""Columnar row blocks shared by the formats, and the one declaration of each record's layout.
 
 A row block holds every numeric field of its records in one float64 matrix ``values`` of shape
 (rows, fields), the byte offset of each record's first token in ``offsets``, and (for joints and
 hierarchy) the names. Integer fields are stored as read (float64) so that rules can see a float
 where the engine expects an integer; ``ints(field)`` gives them as the engine uses them
-(truncated toward zero, as its ParseInt does).
+(truncated toward zero, as its ParseInt does; see ``engine_ints``).
 
-``token_index`` maps a field to the position of its token inside the record, so a diagnostic can
-point at exactly that token without a Python object per row.
+Each block class declares its record once, as a ``Layout`` (e.g. ``vert index ( s t ) start
+count``); the block's columns (``FIELDS``, ``INT_FIELDS``), the token position of every field
+(``TOKENS``, for locating a finding without a Python object per row), the token parser's grammar
+and the fast path's skeleton and token classes (schemas/reader) are all derived from it.
+
+Arrays are read-only once a block is built.
 """
 from __future__ import annotations
 
-from typing import ClassVar
+from typing import Annotated, ClassVar
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, field_validator, model_validator
+from pydantic import BaseModel, ConfigDict, PlainSerializer, field_validator, model_validator
+
+# the grammar elements of a record layout
+KW, NAME, NUM, OPEN, CLOSE = "kw", "name", "num", "(", ")"
+INT_LIMIT = 2 ** 62     # integers are clipped here when the engine's value is formed (no int64 overflow)
+
+
+def engine_ints(values: np.ndarray) -> np.ndarray:
+    """Integer field values as the engine uses them: truncated toward zero (ParseInt of a float);
+    NaN (unreadable) becomes 0, and magnitudes are clipped to INT_LIMIT (the reader has already
+    wrapped integers beyond 32 bits the way the engine does and reported them)."""
+    with np.errstate(invalid="ignore"):
+        return np.trunc(np.clip(np.nan_to_num(values), -INT_LIMIT, INT_LIMIT)).astype(np.int64)
+
+
+class Layout:
+    """One record's tokens, e.g. ``Layout("vert index ( s t ) start count", keyword="vert",
+    ints=("index", "start", "count"))``: the keyword, ``name`` (a joint name token), ``(``/``)``,
+    and every other word a numeric field."""
+
+    def __init__(self, text: str, *, keyword: str | None = None, ints: tuple[str, ...] = ()):
+        words = text.split()
+        self.text = text
+        self.keyword = keyword
+        self.grammar: tuple[str, ...] = tuple(
+            KW if (i == 0 and w == keyword) else NAME if w == "name" else w if w in (OPEN, CLOSE) else NUM
+            for i, w in enumerate(words))
+        self.fields: tuple[str, ...] = tuple(w for w, g in zip(words, self.grammar) if g == NUM)
+        self.ints = ints
+        self.tokens: dict[str, int] = {w: i for i, (w, g) in enumerate(zip(words, self.grammar))
+                                       if g in (NUM, NAME)}
+        self.named = NAME in self.grammar
+        # the fast path's view: the record with each number written as 0 (its skeleton)
+        self.skeleton: bytes = " ".join("0" if g == NUM else w for w, g in zip(words, self.grammar)).encode()
+
+    def __repr__(self) -> str:  # pragma: no cover - debugging aid
+        return f"Layout({self.text!r})"
+
+
+def _readonly(v: np.ndarray) -> np.ndarray:
+    v.flags.writeable = False
+    return v
+
+
+Array = Annotated[np.ndarray, PlainSerializer(lambda a: a.tolist(), when_used="json")]
 
 
 class Scalar(BaseModel):
@@ -41,17 +89,23 @@ class RowBlock(BaseModel):
 
     model_config = ConfigDict(arbitrary_types_allowed=True, frozen=True)
 
+    LAYOUT: ClassVar[Layout]
+    # derived from LAYOUT (see __init_subclass__)
     FIELDS: ClassVar[tuple[str, ...]] = ()
     INT_FIELDS: ClassVar[tuple[str, ...]] = ()
-    # token position of each field inside its record (keyword counted as token 0)
-    TOKENS: ClassVar[dict[str, int]] = {}
-    KEYWORD: ClassVar[str] = ""
+    TOKENS: ClassVar[dict[str, int]] = {}     # token position of each field in its record (keyword = 0)
 
     path: str
-    values: np.ndarray
-    offsets: np.ndarray
+    values: Array
+    offsets: Array
     start: int = 0   # byte offset of the block's opening keyword or brace
     end: int = 0     # byte offset just after the block
+
+    def __init_subclass__(cls, **kw):
+        super().__init_subclass__(**kw)
+        layout = cls.__dict__.get("LAYOUT")
+        if layout is not None:
+            cls.FIELDS, cls.INT_FIELDS, cls.TOKENS = layout.fields, layout.ints, layout.tokens
 
     @field_validator("values")
     @classmethod
@@ -60,14 +114,14 @@ class RowBlock(BaseModel):
             raise ValueError("values must be a 2-D float64 array")
         if v.shape[1] != len(cls.FIELDS):
             raise ValueError(f"values must have {len(cls.FIELDS)} columns, not {v.shape[1]}")
-        return v
+        return _readonly(v)
 
     @field_validator("offsets")
     @classmethod
     def _check_offsets(cls, v: np.ndarray) -> np.ndarray:
         if not isinstance(v, np.ndarray) or v.dtype != np.int64 or v.ndim != 1:
             raise ValueError("offsets must be a 1-D int64 array")
-        return v
+        return _readonly(v)
 
     @model_validator(mode="after")
     def _check_rows(self):
@@ -86,106 +140,79 @@ class RowBlock(BaseModel):
         return self.values[:, idx]
 
     def ints(self, field: str) -> np.ndarray:
-        v = self.col(field)
-        with np.errstate(invalid="ignore"):
-            return np.trunc(np.clip(np.nan_to_num(v), -2**62, 2**62)).astype(np.int64)
+        return engine_ints(self.col(field))
 
     def row_path(self, row: int, field: str | None = None) -> str:
         return f"{self.path}[{row}]" + (f".{field}" if field else "")
 
 
-def _tokens(layout: str) -> dict[str, int]:
-    """'name parent ( x y z )' -> {name: 0, parent: 1, x: 3, ...}; '(' and ')' are skipped names."""
-    out = {}
-    for i, t in enumerate(layout.split()):
-        if t not in ("(", ")", "{", "}") and not t.startswith("kw:"):
-            out[t] = i
-    return out
-
-
 class JointBlock(RowBlock):
     """md5mesh ``joints { name parent ( x y z ) ( qx qy qz ) }`` (object space)."""
 
-    FIELDS = ("parent", "x", "y", "z", "qx", "qy", "qz")
-    INT_FIELDS = ("parent",)
-    TOKENS = _tokens("name parent ( x y z ) ( qx qy qz )")
+    LAYOUT = Layout("name parent ( x y z ) ( qx qy qz )", ints=("parent",))
     names: list[str]
 
 
 class VertBlock(RowBlock):
     """``vert index ( s t ) startWeight countWeight``."""
 
-    KEYWORD = "vert"
-    FIELDS = ("index", "s", "t", "start", "count")
-    INT_FIELDS = ("index", "start", "count")
-    TOKENS = _tokens("kw:vert index ( s t ) start count")
+    LAYOUT = Layout("vert index ( s t ) start count", keyword="vert", ints=("index", "start", "count"))
 
 
 class TriBlock(RowBlock):
     """``tri index v0 v1 v2``."""
 
-    KEYWORD = "tri"
-    FIELDS = ("index", "v0", "v1", "v2")
-    INT_FIELDS = FIELDS
-    TOKENS = _tokens("kw:tri index v0 v1 v2")
+    LAYOUT = Layout("tri index v0 v1 v2", keyword="tri", ints=("index", "v0", "v1", "v2"))
 
 
 class WeightBlock(RowBlock):
     """``weight index joint bias ( x y z )`` (offset in the joint's bind-pose frame)."""
 
-    KEYWORD = "weight"
-    FIELDS = ("index", "joint", "bias", "x", "y", "z")
-    INT_FIELDS = ("index", "joint")
-    TOKENS = _tokens("kw:weight index joint bias ( x y z )")
+    LAYOUT = Layout("weight index joint bias ( x y z )", keyword="weight", ints=("index", "joint"))
 
 
 class HierarchyBlock(RowBlock):
     """md5anim ``hierarchy { name parent flags startIndex }``."""
 
-    FIELDS = ("parent", "flags", "start")
-    INT_FIELDS = FIELDS
-    TOKENS = _tokens("name parent flags start")
+    LAYOUT = Layout("name parent flags start", ints=("parent", "flags", "start"))
     names: list[str]
 
 
 class BoundsBlock(RowBlock):
     """md5anim ``bounds { ( minx miny minz ) ( maxx maxy maxz ) }`` (model space, per frame)."""
 
-    FIELDS = ("minx", "miny", "minz", "maxx", "maxy", "maxz")
-    TOKENS = _tokens("( minx miny minz ) ( maxx maxy maxz )")
+    LAYOUT = Layout("( minx miny minz ) ( maxx maxy maxz )")
 
 
 class BaseframeBlock(RowBlock):
     """md5anim ``baseframe { ( x y z ) ( qx qy qz ) }`` (parent-relative)."""
 
-    FIELDS = ("x", "y", "z", "qx", "qy", "qz")
-    TOKENS = _tokens("( x y z ) ( qx qy qz )")
+    LAYOUT = Layout("( x y z ) ( qx qy qz )")
 
 
 class CameraBlock(RowBlock):
     """md5camera ``camera { ( x y z ) ( qx qy qz ) fov }``."""
 
-    FIELDS = ("x", "y", "z", "qx", "qy", "qz", "fov")
-    TOKENS = _tokens("( x y z ) ( qx qy qz ) fov")
+    LAYOUT = Layout("( x y z ) ( qx qy qz ) fov")
 
 
 class FrameBlock(BaseModel):
     """All ``frame N { values }`` blocks of an md5anim, as CSR arrays.
 
-    ``numbers[f]`` is the number written after ``frame``; frame f's values are
-    ``values[starts[f]:starts[f+1]]``; ``offsets[f]`` is the byte offset of its ``frame`` keyword,
-    and ``value_offsets`` (optional, filled only by the slow path or on demand) locates values.
+    ``numbers[f]`` is the number written after ``frame`` as the engine reads it (``numbers_float``
+    as written); frame f's values are ``values[starts[f]:starts[f+1]]``; ``offsets[f]`` is the byte
+    offset of its ``frame`` keyword and ``brace_offsets[f]`` of its ``{``.
     """
 
     model_config = ConfigDict(arbitrary_types_allowed=True, frozen=True)
 
     path: str = "frames"
-    numbers: np.ndarray
-    numbers_float: np.ndarray
-    offsets: np.ndarray
-    starts: np.ndarray
-    values: np.ndarray
-    brace_offsets: np.ndarray   # byte offset of each frame's '{'
+    numbers: Array
+    numbers_float: Array
+    offsets: Array
+    starts: Array
+    values: Array
+    brace_offsets: Array
 
     @model_validator(mode="after")
     def _check(self):
@@ -194,6 +221,8 @@ class FrameBlock(BaseModel):
             raise ValueError("frames: starts must have n+1 entries and offsets n")
         if self.values.dtype != np.float64 or self.values.ndim != 1:
             raise ValueError("frames: values must be a 1-D float64 array")
+        for a in (self.numbers, self.numbers_float, self.offsets, self.starts, self.values, self.brace_offsets):
+            _readonly(a)
         return self
 
     def __len__(self) -> int:

@@ -1,10 +1,10 @@
 """Doom 3 ``.def`` files: the ``model`` declarations that bind md5anims to an md5mesh
-(engine-behaviour.md §6.3).
+(docs/engine.md §6.3).
 
 Only what pairing and the .def rules need is read: every top-level decl is skipped by brace
 matching, and inside ``model <name> { ... }`` the ``mesh <path>`` and ``anim <alias> <path>[, <path>]``
 keys (with an optional ``{ ... }`` of frame commands after an anim). Decl lexing never stops the
-game (LEXFL_NOFATALERRORS), so this reader never raises and reports nothing itself.
+game (LEXFL_NOFATALERRORS), so this reader reports nothing itself.
 """
 from __future__ import annotations
 
@@ -28,12 +28,16 @@ class DefRef(BaseModel):
 
 
 class AnimRef(BaseModel):
+    model_config = ConfigDict(frozen=True)
+
     alias: str
     offset: int
     paths: list[DefRef] = Field(default_factory=list)
 
 
 class ModelDecl(BaseModel):
+    model_config = ConfigDict(frozen=True)
+
     name: str
     offset: int
     mesh: DefRef | None = None
@@ -52,28 +56,23 @@ def normalise(path: str) -> str:
 
 
 def read_def(data: bytes, source: SourceMap | None = None) -> DefDocument:
-    source = source or SourceMap(data)
-    doc = DefDocument(source=source)
     lx = Lexer(data, concat_strings=True, record=False)
-    try:
-        while True:
-            t = lx.next()
-            if t.kind == EOF:
+    models: list[ModelDecl] = []
+    while True:
+        t = lx.next()
+        if t.kind == EOF:
+            break
+        if t.kind in (NAME, STR) and t.text == "model":
+            name = lx.next()
+            if name.kind == EOF:
                 break
-            if t.kind in (NAME, STR) and t.text == "model":
-                name = lx.next()
-                if name.kind == EOF:
-                    break
-                brace = lx.next()
-                if brace.kind == PUNCT and brace.text == "{":
-                    doc.models.append(_model(lx, name.text, t.start))
-                continue
-            if t.kind == PUNCT and t.text == "{":
-                _skip_block(lx)
-        doc.complete = True
-    except Exception:  # pragma: no cover - never raise on odd input
-        doc.complete = False
-    return doc
+            brace = lx.next()
+            if brace.kind == PUNCT and brace.text == "{":
+                models.append(_model(lx, name.text, t.start))
+            continue
+        if t.kind == PUNCT and t.text == "{":
+            _skip_block(lx)
+    return DefDocument(source=source or SourceMap(data), models=models, complete=True)
 
 
 def _skip_block(lx: Lexer) -> None:
@@ -89,11 +88,11 @@ def _skip_block(lx: Lexer) -> None:
 
 
 def _model(lx: Lexer, name: str, offset: int) -> ModelDecl:
-    m = ModelDecl(name=name, offset=offset)
+    m: dict = {"name": name, "offset": offset, "anims": []}
     while True:
         t = lx.next()
         if t.kind == EOF or (t.kind == PUNCT and t.text == "}"):
-            return m
+            return ModelDecl(**m)
         if t.kind == PUNCT and t.text == "{":
             _skip_block(lx)
             continue
@@ -103,25 +102,25 @@ def _model(lx: Lexer, name: str, offset: int) -> ModelDecl:
         if key == "mesh":
             p = lx.next()
             if p.kind in (NAME, STR):
-                m.mesh = DefRef(path=p.text, start=p.start, end=p.end)
+                m["mesh"] = DefRef(path=p.text, start=p.start, end=p.end)
         elif key == "inherit":
             p = lx.next()
             if p.kind in (NAME, STR):
-                m.inherit = p.text
+                m["inherit"] = p.text
         elif key == "anim":
             alias = lx.next()
             if alias.kind not in (NAME, STR, NUM):
                 continue
-            a = AnimRef(alias=alias.text, offset=t.start)
+            paths = []
             while True:
                 p = lx.next()
                 if p.kind in (NAME, STR):
-                    a.paths.append(DefRef(path=p.text, start=p.start, end=p.end))
+                    paths.append(DefRef(path=p.text, start=p.start, end=p.end))
                 if lx.peek().kind == PUNCT and lx.peek().text == ",":
                     lx.next()
                     continue
                 break
-            m.anims.append(a)
+            m["anims"].append(AnimRef(alias=alias.text, offset=t.start, paths=paths))
             if lx.peek().kind == PUNCT and lx.peek().text == "{":
                 lx.next()
                 _skip_block(lx)

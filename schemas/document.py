@@ -1,9 +1,14 @@
-"""Document models of the three formats, plus what the reader noticed while reading."""
+"""Document models of the three formats, plus what the reader noticed while reading.
+
+Documents are frozen: the reader builds each one once and nothing changes it afterwards (their row
+blocks' arrays are read-only too). ``doc.dump()`` gives the whole document as JSON for debugging
+(``python -m schemas.reader FILE``).
+"""
 from __future__ import annotations
 
 from typing import Literal
 
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import BaseModel, ConfigDict, Field, field_serializer
 
 from schemas.blocks import (
     BaseframeBlock,
@@ -33,7 +38,7 @@ class ReaderIssue(BaseModel):
 
 
 class Document(BaseModel):
-    model_config = ConfigDict(arbitrary_types_allowed=True)
+    model_config = ConfigDict(arbitrary_types_allowed=True, frozen=True)
 
     kind: Literal["md5mesh", "md5anim", "md5camera", "def", "unknown"]
     source: SourceMap
@@ -47,10 +52,20 @@ class Document(BaseModel):
     # offsets of the '//' comments that mention "md5lint:" (suppression directives); None when the
     # whole file was not lexed (then a consumer must scan the bytes itself)
     directive_offsets: list[int] | None = None
+    # bytes of record sections read by the numpy fast path and by the token parser
+    read_path: dict[str, int] = Field(default_factory=dict)
+
+    @field_serializer("source")
+    def _source(self, source: SourceMap) -> dict:
+        return {"bytes": len(source.data)}
+
+    def dump(self, indent: int | None = 1) -> str:
+        """The whole document as JSON (arrays as lists), for debugging."""
+        return self.model_dump_json(indent=indent)
 
 
 class Mesh(BaseModel):
-    model_config = ConfigDict(arbitrary_types_allowed=True)
+    model_config = ConfigDict(arbitrary_types_allowed=True, frozen=True)
 
     index: int
     offset: int                     # byte offset of the `mesh` keyword

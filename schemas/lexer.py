@@ -17,6 +17,8 @@ from __future__ import annotations
 import math
 import re
 
+from schemas.issues import R
+
 NUM, STR, LIT, NAME, PUNCT, EOF = "number", "string", "literal", "name", "punct", "eof"
 
 _PUNCT = (rb">>=|<<=|\.\.\.|\#\#|\#@|&&|\|\||>=|<=|==|!=|\*=|/=|%=|\+=|-=|\+\+|--|&=|\|=|\^=|>>|<<|->|::"
@@ -130,13 +132,13 @@ class Lexer:
             if g == "bc":
                 close = data.find(b"*/", pos + 2, end)
                 if close < 0:
-                    self.issue("unterminated-comment", "'/*' comment is never closed; the engine skips the rest of the file",
+                    self.issue(R.UNTERMINATED_COMMENT, "'/*' comment is never closed; the engine skips the rest of the file",
                                pos, pos + 2)
                     self.pos = end
                     continue
                 nested = data.find(b"/*", pos + 2, close)
                 if nested >= 0:
-                    self.issue("nested-comment", "'/*' inside a block comment (comments do not nest; the first '*/' ends it)",
+                    self.issue(R.NESTED_COMMENT, "'/*' inside a block comment (comments do not nest; the first '*/' ends it)",
                                nested, nested + 2)
                 self.pos = close + 2
                 continue
@@ -144,7 +146,7 @@ class Lexer:
                 self.nuls.append(pos)
                 continue
             if g == "high":
-                self.issue("non-ascii-character",
+                self.issue(R.NON_ASCII_CHARACTER,
                            f"{m.end() - pos} non-ASCII byte(s) outside a string (skipped as whitespace on "
                            "signed-char builds, rejected by other loaders)", pos, m.end())
                 continue
@@ -162,9 +164,9 @@ class Lexer:
                     if bad and not bad.startswith("'"):
                         value = float("nan")
                 if bad and not bad.startswith("'"):
-                    self.issue("invalid-number", f"invalid number '{text}': {bad}", pos, m.end())
+                    self.issue(R.INVALID_NUMBER, f"invalid number '{text}': {bad}", pos, m.end())
                 elif bad:
-                    self.issue("leading-zero-number", bad, pos, m.end())
+                    self.issue(R.LEADING_ZERO_NUMBER, bad, pos, m.end())
                 return Tok(NUM, pos, m.end(), text, value, is_float, bad)
             if g == "str" or g == "lit":
                 return self._string(pos, '"' if g == "str" else "'")
@@ -173,7 +175,7 @@ class Lexer:
             if g == "punct":
                 return Tok(PUNCT, pos, m.end(), text)
             # other: a byte the engine's lexer rejects
-            self.issue("invalid-character", f"byte 0x{data[pos]:02x} ({text!r}) is not valid outside a string "
+            self.issue(R.INVALID_CHARACTER, f"byte 0x{data[pos]:02x} ({text!r}) is not valid outside a string "
                        "(the engine fails with 'unknown punctuation')", pos, pos + 1)
             continue
 
@@ -196,14 +198,14 @@ class Lexer:
         if close < 0 or nl >= 0:
             stop = nl if nl >= 0 else end
             why = "newline inside string" if nl >= 0 else "missing trailing quote"
-            self.issue("unterminated-string", f"string is never closed ({why})", pos, stop)
+            self.issue(R.UNTERMINATED_STRING, f"string is never closed ({why})", pos, stop)
             self.pos = stop
             text = data[pos + 1:stop].rstrip(b"\r").decode("utf-8", "replace")
             return Tok(STR if q == '"' else LIT, pos, stop, text, text)
         self.pos = close + 1
         nul = data.find(b"\x00", pos + 1, close)
         if nul >= 0:
-            self.issue("invalid-character", "NUL byte inside a string: the engine stops reading the file here "
+            self.issue(R.INVALID_CHARACTER, "NUL byte inside a string: the engine stops reading the file here "
                        "(it fails with 'missing trailing quote')", nul, nul + 1)
         text = data[pos + 1:close].decode("utf-8", "replace")
         tok = Tok(STR if q == '"' else LIT, pos, close + 1, text, text)
@@ -211,7 +213,7 @@ class Lexer:
             nxt = self.peek_raw_string()
             while nxt is not None:
                 tok = Tok(STR, pos, nxt.end, tok.text + nxt.text, tok.text + nxt.text)
-                self.issue("string-concatenation", "adjacent quoted strings are joined into one by the mesh lexer",
+                self.issue(R.STRING_CONCATENATION, "adjacent quoted strings are joined into one by the mesh lexer",
                            nxt.start, nxt.end)
                 nxt = self.peek_raw_string()
         return tok

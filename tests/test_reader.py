@@ -9,7 +9,7 @@ import pytest
 
 from conftest import GEN_MD5, corpus_files
 from schemas.lexer import NAME, NUM, PUNCT, STR, Lexer
-from schemas.reader import base, read
+from schemas.reader import read
 
 MESH = b"""MD5Version 10
 commandline "test"
@@ -160,6 +160,9 @@ def _gen(tmp_path, *args):
 
 def _equal_docs(a, b):
     assert [i.rule for i in a.issues] == [i.rule for i in b.issues]
+    assert [(i.start, i.message) for i in a.issues] == [(i.start, i.message) for i in b.issues]
+    if a.kind == "md5camera":
+        return _equal_pairs([(a.camera, b.camera)])
     if a.kind == "md5mesh":
         pairs = [(a.joints, b.joints)]
         for ma, mb in zip(a.meshes, b.meshes, strict=True):
@@ -185,13 +188,24 @@ def _equal_pairs(pairs):
         np.testing.assert_array_equal(x.offsets, y.offsets)
 
 
-def _slow(data, kind, monkeypatch):
-    with monkeypatch.context() as m:
-        m.setattr(base, "FAST_MIN_BYTES", 1 << 62)
-        m.setattr(base.fast, "parse_named_records", lambda *a: None)
-        from schemas.reader import anim
-        m.setattr(anim, "FAST_MIN_BYTES", 1 << 62)
-        return read(data, kind)
+def _slow(data, kind, monkeypatch=None):
+    """The document the token parser alone reads (and check that it was read that way)."""
+    doc = read(data, kind, path="token")
+    assert doc.read_path.get("fast", 0) == 0
+    return doc
+
+
+def _records(doc) -> int:
+    blocks = [getattr(doc, n, None) for n in ("joints", "hierarchy", "bounds", "baseframe", "frames", "camera")]
+    blocks += [b for m in getattr(doc, "meshes", []) for b in (m.verts, m.tris, m.weights)]
+    return sum(len(b) for b in blocks if b is not None)
+
+
+def _fast(data, kind):
+    """The document read with the fast path wherever it applies (and check that it ran)."""
+    doc = read(data, kind, path="fast")
+    assert doc.read_path["fast"] > 0 or not _records(doc)
+    return doc
 
 
 @pytest.mark.skipif(not GEN_MD5.is_file(), reason="gen_md5.py not found")
@@ -200,16 +214,14 @@ def test_fast_path_equals_token_path_on_generated(tmp_path, monkeypatch):
                 "--vary-weights", "--seed", "3")
     anim = _gen(tmp_path, "anim", "--joints", "20", "--frames", "60", "--seed", "3")
     for data, kind in ((mesh, "md5mesh"), (anim, "md5anim")):
-        _equal_docs(read(data, kind), _slow(data, kind, monkeypatch))
+        _equal_docs(_fast(data, kind), _slow(data, kind))
 
 
 @pytest.mark.parametrize("path", corpus_files()[:200], ids=lambda p: p.name)
 def test_fast_path_equals_token_path_on_corpus(path, monkeypatch):
     kind = path.suffix[1:]
-    if kind == "md5camera":
-        pytest.skip("no row fast path for md5camera")
     data = path.read_bytes()
-    _equal_docs(read(data, kind), _slow(data, kind, monkeypatch))
+    _equal_docs(_fast(data, kind), _slow(data, kind))
 
 
 @pytest.mark.skipif(not GEN_MD5.is_file(), reason="gen_md5.py not found")
@@ -226,9 +238,10 @@ def test_fast_path_falls_back_on_defects(tmp_path, monkeypatch):
     lines[targets[50]] = lines[targets[50]].replace(b"weight 50 ", b"weight 050 ", 1)  # octal
     lines[targets[60]] = lines[targets[60]].replace(b"weight 60 ", b"weight 60 -", 1)  # '- 5' style sign
     data = b"\n".join(lines)
-    fast_doc, slow_doc = read(data, "md5mesh"), _slow(data, "md5mesh", monkeypatch)
+    fast_doc, slow_doc = _fast(data, "md5mesh"), _slow(data, "md5mesh")
     _equal_docs(fast_doc, slow_doc)
     assert [i.rule for i in fast_doc.issues].count("unexpected-token") >= 2
+    assert fast_doc.read_path["token"] > 0       # the pieces with defects fell back to the token parser
 
 
 @pytest.mark.parametrize("data", [b"a\nbb\r\nccc\n\nd", b"a\rbb\r\nc\nd", b"", b"\n\n\n"])
@@ -252,7 +265,7 @@ def test_source_map_counting_and_index_agree(data):
 def test_named_fast_path_equals_token_path(joint_line, monkeypatch):
     data = MESH.replace(b'\t"origin" -1 ( 0 0 0 ) ( -0.5 -0.5 -0.5 )\t\t//', joint_line, 1)
     assert data != MESH
-    fast_doc, slow_doc = read(data, "md5mesh"), _slow(data, "md5mesh", monkeypatch)
+    fast_doc, slow_doc = read(data, "md5mesh", path="fast"), _slow(data, "md5mesh")
     _equal_docs(fast_doc, slow_doc)
     assert fast_doc.joints.names == slow_doc.joints.names
     assert [(i.rule, i.start) for i in fast_doc.issues] == [(i.rule, i.start) for i in slow_doc.issues]

@@ -13,7 +13,7 @@ from rules.base import NoOptions
 from rules.config import LintConfig
 from rules.engine import lint
 from schemas.reader import read
-from schemas.reader.issues import READER_RULES
+from schemas.issues import READER_RULES
 
 RULES = registry.all_rules()
 RULES_DIR = Path(registry.__file__).parent

@@ -91,7 +91,7 @@ def check(ctx: LintContext, options: NoOptions) -> Iterator[Finding]:
             if not bad.size:
                 continue
             i = int(bad[0])
-            more = f"; {bad.size} of {len(block)} {block.KEYWORD}s in this mesh are misnumbered" if bad.size > 1 else ""
-            yield Finding(f"{block.KEYWORD.capitalize()} {i} of mesh {mesh.index} is numbered {int(idx[i])} "
+            more = f"; {bad.size} of {len(block)} {block.LAYOUT.keyword}s in this mesh are misnumbered" if bad.size > 1 else ""
+            yield Finding(f"{block.LAYOUT.keyword.capitalize()} {i} of mesh {mesh.index} is numbered {int(idx[i])} "
                           f"(expected {i}){more}", start=int(block.offsets[i]), token=block.TOKENS["index"],
                           path=block.row_path(i, "index"))

@@ -95,7 +95,7 @@ def _row_blocks(doc):
             yield b, lambda i, b=b: sentence(joint_label(b.names, i))
     for mesh in getattr(doc, "meshes", None) or []:
         for b in (mesh.verts, mesh.tris, mesh.weights):
-            yield b, lambda i, b=b, m=mesh.index: f"{b.KEYWORD.capitalize()} {i} of mesh {m}"
+            yield b, lambda i, b=b, m=mesh.index: f"{b.LAYOUT.keyword.capitalize()} {i} of mesh {m}"
 
 
 def _fmt(v: float) -> str:

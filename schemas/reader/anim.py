@@ -1,50 +1,46 @@
-"""The md5anim reader (engine-behaviour.md §3.1)."""
+"""The md5anim reader (docs/engine.md §3.1)."""
 from __future__ import annotations
 
 import numpy as np
 
-from schemas.blocks import BaseframeBlock, BoundsBlock, FrameBlock, HierarchyBlock
+from schemas.blocks import BaseframeBlock, BoundsBlock, FrameBlock, HierarchyBlock, engine_ints
 from schemas.document import AnimDocument
 from schemas.lexer import NAME, NUM, PUNCT, STR
 from schemas.reader import fast
-from schemas.reader.base import FAST_CHUNK, FAST_MIN_BYTES, FAST_SPLIT_MIN, L_CLOSE, L_NAME, L_NUM, L_OPEN, Reader
-from schemas.reader.header import check_int_fields, finish, read_header
+from schemas.reader.base import Reader
+from schemas.reader.header import check_int_fields, end_of_file, read_header
 from schemas.source import SourceMap
 
 KNOWN = {"MD5Version", "commandline", "numFrames", "numJoints", "frameRate", "numAnimatedComponents",
          "hierarchy", "bounds", "baseframe", "frame"}
 
-HIER = (L_NAME, L_NUM, L_NUM, L_NUM)
-BOX = (L_OPEN, L_NUM, L_NUM, L_NUM, L_CLOSE, L_OPEN, L_NUM, L_NUM, L_NUM, L_CLOSE)
 
-
-def read_anim(data: bytes, source: SourceMap) -> AnimDocument:
-    r = Reader(data, source, concat_strings=False)
-    doc = AnimDocument(source=source)
-    body = read_header(r, KNOWN, doc)
+def read_anim(data: bytes, source: SourceMap, mode: str = "auto") -> AnimDocument:
+    r = Reader(data, source, concat_strings=False, mode=mode)
+    body, f = read_header(r, KNOWN)
     if body:
-        doc.num_frames = r.keyword_int("numFrames", "numFrames", KNOWN)
-        doc.num_joints = r.keyword_int("numJoints", "numJoints", KNOWN)
-        doc.frame_rate = r.keyword_int("frameRate", "frameRate", KNOWN)
-        doc.num_animated_components = r.keyword_int("numAnimatedComponents", "numAnimatedComponents", KNOWN)
+        f["num_frames"] = r.keyword_int("numFrames", "numFrames", KNOWN)
+        f["num_joints"] = r.keyword_int("numJoints", "numJoints", KNOWN)
+        f["frame_rate"] = r.keyword_int("frameRate", "frameRate", KNOWN)
+        f["num_animated_components"] = r.keyword_int("numAnimatedComponents", "numAnimatedComponents", KNOWN)
         names: list[str] = []
-        doc.hierarchy = _block(r, "hierarchy", HIER, HierarchyBlock, names=names)
-        doc.bounds = _block(r, "bounds", BOX, BoundsBlock)
-        doc.baseframe = _block(r, "baseframe", BOX, BaseframeBlock)
-        r.declared_frames = doc.num_frames.int_value if doc.num_frames is not None else None
-        doc.frames = _frames(r)
-        doc.complete = True
-    if not body and doc.variant in ("v6", "v6-body") and b"numchannels" in data:
+        f["hierarchy"] = _block(r, "hierarchy", HierarchyBlock, names=names)
+        f["bounds"] = _block(r, "bounds", BoundsBlock)
+        f["baseframe"] = _block(r, "baseframe", BaseframeBlock)
+        r.declared_frames = f["num_frames"].int_value if f["num_frames"] is not None else None
+        f["frames"] = _frames(r)
+        f["complete"] = True
+    if not body and f.get("variant") in ("v6", "v6-body") and b"numchannels" in data:
         from schemas.reader.v6 import read_v6_anim
-        doc.variant_issues = read_v6_anim(r)
-    finish(r, doc, body)
-    return doc
+        f["variant_issues"] = read_v6_anim(r)
+    f.update(end_of_file(r, body))
+    return AnimDocument(source=source, **f)
 
 
-def _block(r: Reader, kw: str, layout, cls, names: list[str] | None = None):
+def _block(r: Reader, kw: str, cls, names: list[str] | None = None):
     start = r.tok.start
     if r.open_block(kw, KNOWN, kw):
-        vals, offs = r.read_rows(layout, None, (b"}",), kw, names=names)
+        vals, offs = r.read_rows(cls.LAYOUT, (b"}",), kw, names=names)
         end = r.close_block(kw, KNOWN)
     else:
         vals, offs, end = np.zeros((0, len(cls.FIELDS))), np.zeros(0, np.int64), start
@@ -82,48 +78,33 @@ def _frames(r: Reader) -> FrameBlock:
             break
         start = r.tok.start
         last = r.data.rfind(b"}")
-        if last - start >= FAST_MIN_BYTES:
-            _fast_or_slow(r, start, last + 1, add)
+        if r.mode != "token" and last > start and r.wants_fast(start, last):
+            r.sections(start, last + 1, lambda lo, hi: fast.parse_frames(r.data, lo, hi),
+                       lambda at, hi: _frame_boundary(r.data, at, hi), lambda lo, hi: _token_frames(r, hi, add),
+                       lambda got: add(*got))
             r.seek(max(last + 1, r.tok.start))
             continue
+        at = r.tok.start
         _slow_frame(r, add)
+        r.read_path["token"] += max(0, r.tok.start - at)
     n = sum(len(x) for x in numbers)
     cat = (lambda xs, dt: (xs[0] if len(xs) == 1 else np.concatenate(xs)).astype(dt, copy=False) if xs else np.zeros(0, dt))
     c = cat(counts, np.int64)
     nf = cat(numbers, np.float64)
-    safe = np.trunc(np.clip(np.nan_to_num(nf, nan=-1.0), -2.0**62, 2.0**62)).astype(np.int64)
+    safe = engine_ints(np.where(np.isnan(nf), -1.0, nf))   # an unreadable frame number is never a position
     return FrameBlock(numbers=safe if n else np.zeros(0, np.int64),
                       numbers_float=nf, offsets=cat(offsets, np.int64),
                       starts=np.concatenate(([0], np.cumsum(c))).astype(np.int64), values=cat(values, np.float64),
                       brace_offsets=cat(braces, np.int64))
 
 
-def _frame_boundary(data: bytes, at: int, end: int) -> int:
+def _frame_boundary(data: bytes, at: int, end: int) -> int | None:
     i = data.find(b"frame", at, end)
-    return end if i < 0 else i
+    return None if i < 0 else i
 
 
-def _fast_or_slow(r: Reader, lo: int, hi: int, add):
-    """Frames in [lo, hi): numpy in pieces; a failing piece is halved, small bad pieces read slowly."""
-    pos = lo
-    while pos < hi:
-        cut = hi if hi - pos <= FAST_CHUNK else _frame_boundary(r.data, pos + FAST_CHUNK, hi)
-        _piece(r, pos, cut, add)
-        pos = cut
-
-
-def _piece(r: Reader, lo: int, hi: int, add):
-    got = fast.parse_frames(r.data, lo, hi)
-    if got is not None:
-        add(*got)
-        return
-    if hi - lo > FAST_SPLIT_MIN:
-        mid = _frame_boundary(r.data, lo + (hi - lo) // 2, hi)
-        if lo < mid < hi:
-            _piece(r, lo, mid, add)
-            _piece(r, mid, hi, add)
-            return
-    r.seek(lo)
+def _token_frames(r: Reader, hi: int, add) -> None:
+    """The frames of a piece the fast path could not read, token by token."""
     while not r.at_eof() and r.tok.start < hi:
         if r.is_kw("frame"):
             _slow_frame(r, add)

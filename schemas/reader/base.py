@@ -4,24 +4,33 @@ The grammar is the engine's (fixed order, case-sensitive keywords); where the en
 with a load error we report one located issue and recover at the next record or block, so one run
 reports every defect without cascades. Counts are never trusted: records are read until the next
 keyword, and the count rules compare.
+
+Two paths read a section of records, with one fall-back mechanism (``Reader.sections``): the numpy
+fast path (schemas/reader/fast.py) reads a piece when it can prove the engine reads it the same way;
+a piece it cannot read is halved down to ``FAST_SPLIT_MIN`` and what still fails is read by the
+token parser. ``mode`` chooses: ``auto`` (the fast path for sections of ``FAST_MIN_BYTES`` or more),
+``fast`` (the fast path for every section) or ``token`` (never the fast path); the document's
+``read_path`` says how many bytes each path read.
 """
 from __future__ import annotations
 
+from typing import Callable
+
 import numpy as np
 
-from schemas.blocks import Scalar
+from schemas.blocks import CLOSE, KW, NAME as L_NAME, NUM as L_NUM, OPEN, Layout, Scalar
 from schemas.document import ReaderIssue
+from schemas.issues import R
 from schemas.lexer import EOF, ISSUE_CAP, NAME, NUM, PUNCT, STR, Lexer, Tok, is_nonfinite_name
 from schemas.reader import fast
 from schemas.source import SourceMap
 
-# record layout elements for the slow path
-L_KW, L_NAME, L_NUM, L_OPEN, L_CLOSE = "kw", "name", "num", "(", ")"
-FAST_CLASS = {L_KW: fast.KW, L_NUM: fast.NUM, L_OPEN: fast.OPEN, L_CLOSE: fast.CLOSE}
+FAST_CLASS = {KW: fast.KW, L_NUM: fast.NUM, OPEN: fast.OPEN, CLOSE: fast.CLOSE}
+MODES = ("auto", "fast", "token")
 
-FAST_MIN_BYTES = 2048           # below this the token parser is as fast
+FAST_MIN_BYTES = 2048           # auto: below this the token parser is as fast
 FAST_CHUNK = 1 << 20            # fast-path pieces: small enough that their passes stay in cache
-FAST_SPLIT_MIN = 64 << 10       # a failing piece is halved down to this, then read slowly
+FAST_SPLIT_MIN = 64 << 10       # a failing piece is halved down to this, then read by tokens
 
 VERSION_NAMES = {
     6: "MD5Version 6 is the Doom 3 alpha (2002) layout",
@@ -31,9 +40,13 @@ VERSION_NAMES = {
 
 
 class Reader:
-    def __init__(self, data: bytes, source: SourceMap, *, concat_strings: bool = False):
+    def __init__(self, data: bytes, source: SourceMap, *, concat_strings: bool = False, mode: str = "auto"):
+        if mode not in MODES:
+            raise ValueError(f"reader mode must be one of {MODES}, not {mode!r}")
         self.data = data
         self.source = source
+        self.mode = mode
+        self.read_path = {"fast": 0, "token": 0}   # bytes of record sections read by each path
         self.lx = Lexer(data, concat_strings=concat_strings)
         self.issues: list[ReaderIssue] = []
         self.tok: Tok = self.lx.next()
@@ -89,10 +102,10 @@ class Reader:
             if not self.eof_reported:
                 self.eof_reported = True
                 what = "the file is empty" if not self.data.strip(b" \t\r\n\x00") else "the file ends"
-                self.issue("unexpected-eof", f"{what} where {expected} was expected", max(0, len(self.data) - 1),
+                self.issue(R.UNEXPECTED_EOF, f"{what} where {expected} was expected", max(0, len(self.data) - 1),
                            len(self.data), path)
             return
-        self.issue("unexpected-token", f"expected {expected}, found {self.describe(t)}", t.start, t.end, path)
+        self.issue(R.UNEXPECTED_TOKEN, f"expected {expected}, found {self.describe(t)}", t.start, t.end, path)
 
     def at_eof(self) -> bool:
         return self.tok.kind == EOF
@@ -127,7 +140,7 @@ class Reader:
                 if isinstance(v, float) and not np.isfinite(v):
                     return float("nan"), start, t.end, True
             if neg and want_int and t.is_float:
-                self.issue("invalid-number", f"'-{t.text}' is a negative non-integer where the engine expects an "
+                self.issue(R.INVALID_NUMBER, f"'-{t.text}' is a negative non-integer where the engine expects an "
                            "integer (it fails with 'expected integer')", start, t.end, path)
             return (-v if neg else v), start, t.end, t.is_float
         if is_nonfinite_name(t) or (t.kind == PUNCT and t.text in ("+", "++", "--", "+=", "-=")
@@ -135,10 +148,10 @@ class Reader:
             self.advance()
             if t.kind == PUNCT:
                 nt = self.advance()
-                self.issue("invalid-number", f"'{t.text}{nt.text}': the engine does not accept a leading "
+                self.issue(R.INVALID_NUMBER, f"'{t.text}{nt.text}': the engine does not accept a leading "
                            f"'{t.text}' on a number", start, nt.end, path)
                 return float("nan"), start, nt.end, True
-            self.issue("invalid-number", f"'{'-' if neg else ''}{t.text}' is not a finite number; the engine "
+            self.issue(R.INVALID_NUMBER, f"'{'-' if neg else ''}{t.text}' is not a finite number; the engine "
                        "fails to load non-finite values", start, t.end, path)
             return float("nan"), start, t.end, True
         self.unexpected("an integer" if want_int else "a number", path)
@@ -217,53 +230,104 @@ class Reader:
             self.advance()
         return self.prev_end
 
+    # ---------------------------------------------------------------- the two paths
+    def wants_fast(self, lo: int, hi: int) -> bool:
+        return self.mode == "fast" or (self.mode == "auto" and hi - lo >= FAST_MIN_BYTES)
+
+    def sections(self, lo: int, hi: int, fast_read: Callable[[int, int], object | None],
+                 boundary: Callable[[int, int], int | None], token_read: Callable[[int, int], None],
+                 add: Callable[[object], None]) -> None:
+        """Read [lo, hi) in pieces of about FAST_CHUNK bytes cut at ``boundary`` (a record start in
+        (at, hi), or None): ``fast_read(lo, hi)`` gives a result (passed to ``add``) or None; a
+        failing piece is halved at a boundary down to FAST_SPLIT_MIN, and what still fails is read
+        by ``token_read(lo, hi)`` (which adds its own results)."""
+        pos = lo
+        while pos < hi:
+            cut = boundary(pos + FAST_CHUNK, hi) if hi - pos > FAST_CHUNK else None
+            cut = hi if cut is None or not pos < cut < hi else cut
+            self._piece(pos, cut, fast_read, boundary, token_read, add)
+            pos = cut
+
+    def _piece(self, lo, hi, fast_read, boundary, token_read, add) -> None:
+        got = fast_read(lo, hi)
+        if got is not None:
+            self.read_path["fast"] += hi - lo
+            add(got)
+            return
+        if hi - lo > FAST_SPLIT_MIN:
+            mid = boundary(lo + (hi - lo) // 2, hi)
+            if mid is not None and lo < mid < hi:
+                self._piece(lo, mid, fast_read, boundary, token_read, add)
+                self._piece(mid, hi, fast_read, boundary, token_read, add)
+                return
+        self.read_path["token"] += hi - lo
+        self.seek(lo)
+        token_read(lo, hi)
+
     # ---------------------------------------------------------------- rows
-    def read_rows(self, layout: tuple[str, ...], keyword: str | None, terminators: tuple[bytes, ...],
-                  path: str, names: list[str] | None = None) -> tuple[np.ndarray, np.ndarray]:
+    def read_rows(self, layout: Layout, terminators: tuple[bytes, ...], path: str,
+                  names: list[str] | None = None) -> tuple[np.ndarray, np.ndarray]:
         """Records of ``layout`` until a terminator keyword / '}' / EOF.
 
         Returns (values (n, fields) float64, offsets (n,) int64). Sections without names take the
-        numpy fast path; pieces that fail it are read token by token.
-        """
-        nnum = layout.count(L_NUM)
+        numpy fast path (see ``sections``); named records (joints, hierarchy) a per-line regex."""
+        nnum = len(layout.fields)
         start = self.tok.start
         if self.at_eof():
             return np.zeros((0, nnum)), np.zeros(0, np.int64)
-        data = self.data
-        if names is None and L_NAME not in layout:
+        vals, offs = [], []
+        if self.mode != "token":
             end = self._section_end(start, terminators)
-            # the terminator found by byte search is a real token only if no comment or string
-            # could hide it: such sections are read token by token
-            if end - start >= FAST_MIN_BYTES and data.find(b"/", start, end) < 0 \
-                    and data.find(b'"', start, end) < 0:
-                fl = tuple(FAST_CLASS[x] for x in layout)
-                kwb = keyword.encode() if keyword else None
-                vals, offs = [], []
-                for lo, hi in self._pieces(start, end, kwb):
-                    self._fast_or_slow(lo, hi, fl, kwb, layout, keyword, path, vals, offs)
+            got = self._fast_rows(layout, start, end, path, names, vals, offs)
+            if got:
                 self.seek(end)
                 return self._stack(vals, offs, nnum)
-        elif names is not None and L_NAME in layout:
-            end = self._section_end(start, terminators)
+        at = self.tok.start
+        self._slow_rows(layout, path, vals, offs, names, None)
+        self.read_path["token"] += max(0, self.tok.start - at)
+        return self._stack(vals, offs, nnum)
+
+    def _fast_rows(self, layout: Layout, start: int, end: int, path: str, names, vals, offs) -> bool:
+        """Read [start, end) by the fast path (with token fall-back per piece); False when the section
+        cannot take it at all (then the caller reads it by tokens)."""
+        data = self.data
+        if layout.named:
             line = data.rfind(b"\n", start, end) + 1
             # exporters' joints/hierarchy: one quoted-name record per line, '//' comments after it;
             # the '}' found by byte search must not sit in a comment, string or block comment
-            if data.find(b"/*", start, end) < 0 and data.find(b"/", max(line, start), end) < 0 \
-                    and data.find(b'"', max(line, start), end) < 0:
-                got = fast.parse_named_records(data, start, end, layout)
-                if got is not None:
-                    names.extend(got[0])
-                    self.seek(end)
-                    return got[1], got[2]
-        vals, offs = [], []
-        self._slow_rows(layout, keyword, path, vals, offs, names, None)
-        return self._stack(vals, offs, nnum)
+            if names is None or data.find(b"/*", start, end) >= 0 or data.find(b"/", max(line, start), end) >= 0 \
+                    or data.find(b'"', max(line, start), end) >= 0:
+                return False
+            got = fast.parse_named_records(data, start, end, layout.grammar)
+            if got is None:
+                return False
+            self.read_path["fast"] += end - start
+            names.extend(got[0])
+            vals.append(got[1])
+            offs.append(got[2])
+            return True
+        # the terminator found by byte search is a real token only if no comment or string could hide it
+        if not self.wants_fast(start, end) or data.find(b"/", start, end) >= 0 or data.find(b'"', start, end) >= 0:
+            return False
+        classes = tuple(FAST_CLASS[g] for g in layout.grammar)
+        kwb = layout.keyword.encode() if layout.keyword else None
+
+        def fast_read(lo, hi):
+            return fast.parse_records(data, lo, hi, classes, kwb, layout.skeleton)
+
+        def add(got):
+            vals.append(got[0])
+            offs.append(got[1])
+
+        self.sections(start, end, fast_read, lambda at, hi: self._record_boundary(at, hi, kwb),
+                      lambda lo, hi: self._slow_rows(layout, path, vals, offs, None, hi), add)
+        return True
 
     @staticmethod
     def _stack(vals, offs, nnum):
         if not vals:
             return np.zeros((0, nnum)), np.zeros(0, np.int64)
-        if all(isinstance(v, np.ndarray) for v in vals) and len(vals) == 1:
+        if len(vals) == 1 and isinstance(vals[0], np.ndarray):
             return vals[0], offs[0]
         v = np.concatenate([np.asarray(x, dtype=np.float64).reshape(-1, nnum) for x in vals])
         o = np.concatenate([np.asarray(x, dtype=np.int64).reshape(-1) for x in offs])
@@ -278,50 +342,26 @@ class Reader:
                 end = e
         return end
 
-    def _pieces(self, lo: int, hi: int, kw: bytes | None):
-        """Split [lo, hi) into pieces of about FAST_CHUNK bytes at record starts."""
-        pos = lo
-        while hi - pos > FAST_CHUNK:
-            cut = self._record_boundary(pos + FAST_CHUNK, hi, kw)
-            if cut is None:
-                break
-            yield pos, cut
-            pos = cut
-        yield pos, hi
-
     def _record_boundary(self, at: int, hi: int, kw: bytes | None) -> int | None:
-        """A byte offset in (at, hi) where a line begins with a record (keyword or '(')."""
-        probe = (b"\n" + kw) if kw else b"\n("
+        """A byte offset in (at, hi) where a line begins with a record (keyword or '('); None when
+        none is found within 1 MB."""
+        probe = kw if kw else b"("
         i = self.data.find(b"\n", at, hi)
         while 0 <= i < hi:
             j = i + 1
             while j < hi and self.data[j] in (9, 32):
                 j += 1
-            if self.data.startswith(probe[1:], j):
+            if self.data.startswith(probe, j):
                 return i + 1
             i = self.data.find(b"\n", j, hi)
             if i - at > (1 << 20):
                 return None
         return None
 
-    def _fast_or_slow(self, lo, hi, fl, kwb, layout, keyword, path, vals, offs):
-        got = fast.parse_records(self.data, lo, hi, fl, kwb, _record_text(layout, keyword))
-        if got is not None:
-            vals.append(got[0])
-            offs.append(got[1])
-            return
-        if hi - lo > FAST_SPLIT_MIN:
-            mid = self._record_boundary(lo + (hi - lo) // 2, hi, kwb)
-            if mid is not None and lo < mid < hi:
-                self._fast_or_slow(lo, mid, fl, kwb, layout, keyword, path, vals, offs)
-                self._fast_or_slow(mid, hi, fl, kwb, layout, keyword, path, vals, offs)
-                return
-        self.seek(lo)
-        self._slow_rows(layout, keyword, path, vals, offs, None, hi)
-
-    def _slow_rows(self, layout, keyword, path, vals, offs, names, limit):
+    def _slow_rows(self, layout: Layout, path, vals, offs, names, limit):
         """Token-by-token records. A record that breaks is reported once and kept with NaN for the
         values that could not be read; reading resumes at the next record."""
+        keyword = layout.keyword
         rows, roffs = [], []
         base = sum(len(v) for v in vals)
         while not self.at_eof() and (limit is None or self.tok.start < limit):
@@ -338,10 +378,10 @@ class Reader:
                     continue
             elif t.kind == NAME and t.text in _SECTION_WORDS:
                 break
-            row = [np.nan] * layout.count(L_NUM)
+            row = [np.nan] * len(layout.fields)
             rpath = f"{path}[{base + len(rows)}]"
             start = t.start
-            ok = self._record(layout, row, rpath, names)
+            ok = self._record(layout.grammar, row, rpath, names)
             rows.append(row)
             roffs.append(start)
             if not ok:
@@ -352,11 +392,11 @@ class Reader:
             vals.append(np.asarray(rows, dtype=np.float64))
             offs.append(np.asarray(roffs, dtype=np.int64))
 
-    def _record(self, layout, row, rpath, names) -> bool:
+    def _record(self, grammar, row, rpath, names) -> bool:
         k = 0
-        for el in layout:
+        for el in grammar:
             t = self.tok
-            if el == L_KW:
+            if el == KW:
                 self.advance()
             elif el == L_NAME:
                 if t.kind == EOF or (t.kind == PUNCT and t.text in "(){}"):
@@ -393,10 +433,6 @@ class Reader:
             if not keyword and self.newline_before(t) and self.prev_end > 0:
                 return
             self.advance()
-
-
-def _record_text(layout, keyword) -> bytes:
-    return " ".join(keyword if el == L_KW else ("0" if el == L_NUM else el) for el in layout).encode()
 
 
 _SECTION_WORDS = {"numverts", "numtris", "numweights", "mesh", "shader", "joints", "hierarchy", "bounds",

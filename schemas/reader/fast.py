@@ -9,6 +9,9 @@ never changes what is reported, only how fast.
 """
 from __future__ import annotations
 
+import functools
+import re
+
 import numpy as np
 
 NUM, KW, OPEN, CLOSE, LBRACE, RBRACE = 1, 2, 3, 4, 5, 6
@@ -17,6 +20,7 @@ _NUMERIC_BYTES = b"0123456789.-e"
 _WS = b" \t\r\n\x0b\x0c"
 
 
+@functools.lru_cache(maxsize=None)
 def _lut(keyword: bytes | None) -> np.ndarray:
     lut = np.zeros(256, np.uint8)
     for c in _DIGITS + b".-":
@@ -30,7 +34,6 @@ def _lut(keyword: bytes | None) -> np.ndarray:
     return lut
 
 
-_LUTS: dict[bytes | None, np.ndarray] = {}
 _PUNCT_BLANK = bytes.maketrans(b"(){}", b"    ")
 
 
@@ -114,9 +117,7 @@ def _classify(region: bytes, keyword: bytes | None, record_text: bytes):
         return None
     arr = np.frombuffer(region, np.uint8)
     st = token_starts(arr)
-    lut = _LUTS.get(keyword)
-    if lut is None:
-        lut = _LUTS[keyword] = _lut(keyword)
+    lut = _lut(keyword)
     first = arr[st]
     cls = lut[first]
     if _leading_zero(arr, st, first):
@@ -241,36 +242,28 @@ def parse_frames(data: bytes, lo: int, hi: int):
 
 
 # ---- named records (joints, hierarchy): one record per line, checked by a regex per line --------
-import re  # noqa: E402
-
 _NUM_RE = rb"-?(?!0\d)(?:\d+(?:\.\d*)?|\.\d+)(?:e[-+]?\d+)?"
 _GAP = rb"(?:[ \t]*(?://[^\n]*)?\r?\n)*"          # blank and comment-only lines between records
-_LINE_RES: dict[tuple, re.Pattern] = {}
-
-
+@functools.lru_cache(maxsize=None)
 def _line_re(layout: tuple[str, ...]) -> re.Pattern:
     """A line holding exactly one record of ``layout`` ("name", "num", "(", ")") and an optional
     trailing // comment. Names must be quoted (no string concatenation, no path-like names)."""
-    pat = _LINE_RES.get(layout)
-    if pat is None:
-        parts = []
-        for i, el in enumerate(layout):
-            if el == "name":
-                tok = rb'"([^"\r\n\x00]*)"'
-            elif el == "num":
-                tok = b"(" + _NUM_RE + b")"
-            else:
-                tok = re.escape(el.encode())
-            parts.append(tok)
-        body = b""
-        for i, tok in enumerate(parts):
-            if i:
-                punct = layout[i] in ("(", ")") or layout[i - 1] in ("(", ")")
-                body += rb"[ \t]*" if punct else rb"[ \t]+"
-            body += tok
-        pat = re.compile(_GAP + rb"[ \t]*(" + body + rb")[ \t]*(?://[^\n]*)?(?:\r?\n|$)")
-        _LINE_RES[layout] = pat
-    return pat
+    parts = []
+    for i, el in enumerate(layout):
+        if el == "name":
+            tok = rb'"([^"\r\n\x00]*)"'
+        elif el == "num":
+            tok = b"(" + _NUM_RE + b")"
+        else:
+            tok = re.escape(el.encode())
+        parts.append(tok)
+    body = b""
+    for i, tok in enumerate(parts):
+        if i:
+            punct = layout[i] in ("(", ")") or layout[i - 1] in ("(", ")")
+            body += rb"[ \t]*" if punct else rb"[ \t]+"
+        body += tok
+    return re.compile(_GAP + rb"[ \t]*(" + body + rb")[ \t]*(?://[^\n]*)?(?:\r?\n|$)")
 
 
 def parse_named_records(data: bytes, lo: int, hi: int, layout: tuple[str, ...]):

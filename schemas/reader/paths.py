@@ -71,8 +71,9 @@ def path_at(doc: Document, off: int) -> str:
     return ""
 
 
-def fill_paths(doc: Document) -> None:
-    """Give every issue without a path the path of the structure it sits in; sentence-case messages."""
+def with_paths(doc: Document) -> Document:
+    """The document with every issue located: an issue without a path gets the path of the structure
+    it sits in; messages are sentence-case."""
     out = []
     for i in doc.issues:
         upd = {}
@@ -81,4 +82,4 @@ def fill_paths(doc: Document) -> None:
         if i.message and i.message[0].islower():
             upd["message"] = i.message[0].upper() + i.message[1:]
         out.append(i.model_copy(update=upd) if upd else i)
-    doc.issues = out
+    return doc.model_copy(update={"issues": out})

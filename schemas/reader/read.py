@@ -1,24 +1,29 @@
-"""Entry point: ``read(data, kind)`` dispatches to the format readers."""
+"""Entry point: ``read(data, kind, path=...)`` dispatches to the format readers."""
 from __future__ import annotations
 
 from schemas.document import Document, UnknownDocument
+from schemas.issues import R
 from schemas.reader.anim import read_anim
 from schemas.reader.base import Reader
 from schemas.reader.header import read_header
 from schemas.reader.mesh import read_mesh
-from schemas.reader.paths import fill_paths
+from schemas.reader.paths import with_paths
 from schemas.reader.sniff import sniff_kind
 from schemas.source import SourceMap
 
 
-def read(data: bytes, kind: str | None = None) -> Document:
-    """Read one file. ``kind`` is md5mesh / md5anim / md5camera / def, or None to sniff the content."""
+def read(data: bytes, kind: str | None = None, *, path: str = "auto") -> Document:
+    """Read one file. ``kind`` is md5mesh / md5anim / md5camera / def, or None to sniff the content.
+
+    ``path`` chooses how record sections are read: ``auto`` (the numpy fast path for large sections,
+    the token parser for the rest and for every piece the fast path cannot prove), ``fast`` (the
+    fast path wherever it applies, whatever the size) or ``token`` (the token parser only). The
+    result is the same either way (tests check it); ``doc.read_path`` says how many bytes each read.
+    """
     if kind == "def":
         from schemas.defs import read_def
         return read_def(bytes(data))
-    doc = _read(bytes(data), kind)
-    fill_paths(doc)
-    return doc
+    return with_paths(_read(bytes(data), kind, path))
 
 
 _CONTROL = bytes(c for c in range(32) if c not in (9, 10, 11, 12, 13))
@@ -36,42 +41,35 @@ def _binary(data: bytes) -> int | None:
     return None
 
 
-def _read(data: bytes, kind: str | None) -> Document:
+def _read(data: bytes, kind: str | None, mode: str) -> Document:
     at = _binary(data)
     if at is not None:   # one diagnostic instead of lexing megabytes of noise
         from schemas.document import AnimDocument, CameraDocument, MeshDocument, ReaderIssue
         cls = {"md5mesh": MeshDocument, "md5anim": AnimDocument, "md5camera": CameraDocument}.get(
             kind or "", UnknownDocument)
-        doc = cls(source=SourceMap(data))
-        doc.issues = [ReaderIssue(rule="invalid-character", start=at, end=at + 1, message=(
+        return cls(source=SourceMap(data), issues=[ReaderIssue(rule=R.INVALID_CHARACTER, start=at, end=at + 1, message=(
             f"The file is binary data (control byte 0x{data[at]:02x} near the start, no 'MD5Version'), "
-            "not an MD5 text file; the engine cannot read it"))]
-        return doc
+            "not an MD5 text file; the engine cannot read it"))])
     source = SourceMap(data)
     kind = kind or sniff_kind(data)
     if kind == "md5mesh":
-        return read_mesh(data, source)
+        return read_mesh(data, source, mode)
     if kind == "md5anim":
-        return read_anim(data, source)
+        return read_anim(data, source, mode)
     if kind == "md5camera":
-        try:
-            from schemas.reader.camera import read_camera
-        except ImportError:
-            read_camera = None
-        if read_camera is not None:
-            return read_camera(data, source)
+        from schemas.reader.camera import read_camera
+        return read_camera(data, source, mode)
     return _unknown(data, source)
 
 
 def _unknown(data: bytes, source: SourceMap) -> Document:
     """Not recognisably an md5mesh, md5anim or md5camera: say so once, with what was found."""
     r = Reader(data, source)
-    doc = UnknownDocument(source=source)
-    if read_header(r, set(), doc) and not r.at_eof():
-        r.issue("unexpected-token", f"cannot tell the MD5 format: expected 'numJoints' (md5mesh/md5anim) or "
+    body, f = read_header(r, set())
+    if body and not r.at_eof():
+        r.issue(R.UNEXPECTED_TOKEN, f"cannot tell the MD5 format: expected 'numJoints' (md5mesh/md5anim) or "
                 f"'numFrames' (md5anim/md5camera), found {r.describe(r.tok)}", r.tok.start, r.tok.end, "")
-    doc.issues = r.issues + [i for i in _lexer_issues(r)]
-    return doc
+    return UnknownDocument(source=source, **f, issues=r.issues + list(_lexer_issues(r)))
 
 
 def _lexer_issues(r: Reader):

@@ -1,4 +1,4 @@
-"""The MD5Version 6 (Doom 3 alpha, 2002) layout, read for structure only (engine-behaviour.md §8).
+"""The MD5Version 6 (Doom 3 alpha, 2002) layout, read for structure only (docs/engine.md §8).
 
 Doom 3 refuses these files (one unsupported-version diagnostic says so). Conversion tools such as
 md5conv still read them, so the structure can be checked on request (the unsupported-version rule's
@@ -26,17 +26,19 @@ import numpy as np
 
 from schemas.document import ReaderIssue
 from schemas.lexer import EOF, NAME, NUM, PUNCT, STR
-from schemas.reader.base import L_KW, L_NUM, Reader
+from schemas.blocks import Layout
+from schemas.issues import R
+from schemas.reader.base import Reader
 
 ATTRIBUTES = {"x", "y", "z", "yaw", "pitch", "roll"}
-VERT6 = (L_KW, L_NUM, L_NUM, L_NUM, L_NUM, L_NUM)
-TRI6 = (L_KW, L_NUM, L_NUM, L_NUM, L_NUM)
-WEIGHT6 = (L_KW, L_NUM, L_NUM, L_NUM, L_NUM, L_NUM, L_NUM)
+VERT6 = Layout("vert index u v first count", keyword="vert", ints=("index", "first", "count"))
+TRI6 = Layout("tri index a b c", keyword="tri", ints=("index", "a", "b", "c"))
+WEIGHT6 = Layout("weight index joint bias x y z", keyword="weight", ints=("index", "joint"))
 
 
 class _V6(Reader):
     def fault(self, message: str, start: int, end: int | None = None, path: str = ""):
-        self.issue("unsupported-version", f"MD5Version 6 structure: {message}", start, end, path)
+        self.issue(R.UNSUPPORTED_VERSION, f"MD5Version 6 structure: {message}", start, end, path)
 
     def unexpected(self, expected: str, path: str = "") -> None:  # report under the v6 label
         t = self.tok
@@ -128,7 +130,7 @@ def read_v6_mesh(r: Reader) -> list[ReaderIssue]:
             v.skip_block()
         m += 1
     v.check_count(nmeshes, at, m, "meshes", "nummeshes")
-    return v.issues + [ReaderIssue(rule="unsupported-version", message=f"MD5Version 6 structure: {msg}",
+    return v.issues + [ReaderIssue(rule=R.UNSUPPORTED_VERSION, message=f"MD5Version 6 structure: {msg}",
                                    start=s, end=e) for rule, msg, s, e in v.lx.issues]
 
 
@@ -139,7 +141,7 @@ def _v6_mesh(v: _V6, path: str, nbones: int):
     blocks = {}
     for kw, rec, layout in (("numverts", "vert", VERT6), ("numtris", "tri", TRI6), ("numweights", "weight", WEIGHT6)):
         declared, at = v.count(kw, f"{path}.{kw}")
-        vals, offs = v.read_rows(layout, rec, (b"num", b"}"), f"{path}.{rec}s")
+        vals, offs = v.read_rows(layout, (b"num", b"}"), f"{path}.{rec}s")
         v.check_count(declared, at, len(offs), f"{rec}s", f"{path}.{kw}")
         idx = vals[:, 0] if len(vals) else np.zeros(0)
         bad = np.flatnonzero(idx != np.arange(len(idx)))
@@ -187,7 +189,7 @@ def read_v6_anim(r: Reader) -> list[ReaderIssue]:
             v.skip_block()
         c += 1
     v.check_count(nchan, at, c, "channels", "numchannels")
-    return v.issues + [ReaderIssue(rule="unsupported-version", message=f"MD5Version 6 structure: {msg}",
+    return v.issues + [ReaderIssue(rule=R.UNSUPPORTED_VERSION, message=f"MD5Version 6 structure: {msg}",
                                    start=s, end=e) for rule, msg, s, e in v.lx.issues]
 
 
