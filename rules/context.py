@@ -16,7 +16,7 @@ from schemas.document import CameraDocument, Document, MeshDocument
 
 class LintContext:
     def __init__(self, doc: Document, *, mesh: MeshDocument | None = None, mesh_path: str | None = None,
-                 missing_refs: frozenset[int] = frozenset()):
+                 missing_refs: frozenset[int] = frozenset(), mesh_cache: dict | None = None):
         self.doc = doc
         self.kind = doc.kind
         # pair rules: the anim (== doc) and the mesh it is bound to
@@ -25,12 +25,20 @@ class LintContext:
         # .def rules: offsets of the decl paths that were looked up (on disk) and not found
         self.missing_refs = missing_refs
         self.cache: dict = {}   # shared analyses by key: see ``shared``
+        # analyses of the paired mesh alone, shared by every anim checked against it in one run
+        self.mesh_cache = mesh_cache if mesh_cache is not None else {}
 
     def shared(self, key, compute):
         """Compute a shared analysis once per context: ``ctx.shared("children", lambda: ...)``."""
         if key not in self.cache:
             self.cache[key] = compute()
         return self.cache[key]
+
+    def mesh_shared(self, key, compute):
+        """An analysis of the paired mesh alone, computed once per mesh and run (pair rules)."""
+        if key not in self.mesh_cache:
+            self.mesh_cache[key] = compute()
+        return self.mesh_cache[key]
 
     @property
     def camera(self) -> CameraDocument | None:

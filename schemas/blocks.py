@@ -22,7 +22,7 @@ from pydantic import BaseModel, ConfigDict, PlainSerializer, field_validator, mo
 
 # the grammar elements of a record layout
 KW, NAME, NUM, OPEN, CLOSE = "kw", "name", "num", "(", ")"
-INT_LIMIT = 2 ** 62     # integers are clipped here when the engine's value is formed (no int64 overflow)
+INT_LIMIT = 2 ** 60     # integers are clipped here, so that sums of a few of them never overflow int64
 
 
 def engine_ints(values: np.ndarray) -> np.ndarray:

@@ -95,41 +95,53 @@ def _model(lx: Lexer, name: str, offset: int) -> ModelDecl:
             return ModelDecl(**m)
         if t.kind == PUNCT and t.text == "{":
             _skip_block(lx)
-            continue
-        if t.kind not in (NAME, STR):
-            continue
-        key = t.text
-        if key == "mesh":
-            p = lx.next()
-            if p.kind in (NAME, STR):
-                m["mesh"] = DefRef(path=p.text, start=p.start, end=p.end)
-        elif key == "inherit":
-            p = lx.next()
-            if p.kind in (NAME, STR):
-                m["inherit"] = p.text
-        elif key == "anim":
-            alias = lx.next()
-            if alias.kind not in (NAME, STR, NUM):
-                continue
-            paths = []
-            while True:
-                p = lx.next()
-                if p.kind in (NAME, STR):
-                    paths.append(DefRef(path=p.text, start=p.start, end=p.end))
-                if lx.peek().kind == PUNCT and lx.peek().text == ",":
-                    lx.next()
-                    continue
-                break
-            m["anims"].append(AnimRef(alias=alias.text, offset=t.start, paths=paths))
-            if lx.peek().kind == PUNCT and lx.peek().text == "{":
-                lx.next()
-                _skip_block(lx)
-        elif key in ("channel", "offset"):
-            # channel <name> ( joints ) / offset ( x y z ): skip the parenthesised list
-            if key == "channel":
-                lx.next()
-            if lx.peek().kind == PUNCT and lx.peek().text == "(":
-                while True:
-                    p = lx.next()
-                    if p.kind == EOF or (p.kind == PUNCT and p.text == ")"):
-                        break
+        elif t.kind in (NAME, STR) and t.text in _KEYS:
+            _KEYS[t.text](lx, t, m)
+
+
+def _path_key(field: str):
+    def read(lx: Lexer, t, m: dict) -> None:
+        p = lx.next()
+        if p.kind in (NAME, STR):
+            m[field] = DefRef(path=p.text, start=p.start, end=p.end) if field == "mesh" else p.text
+    return read
+
+
+def _anim(lx: Lexer, t, m: dict) -> None:
+    """``anim <alias> <path>[, <path> ...] [{ frame commands }]``."""
+    alias = lx.next()
+    if alias.kind not in (NAME, STR, NUM):
+        return
+    paths = []
+    while True:
+        p = lx.next()
+        if p.kind in (NAME, STR):
+            paths.append(DefRef(path=p.text, start=p.start, end=p.end))
+        if not _next_is(lx, ","):
+            break
+        lx.next()
+    m["anims"].append(AnimRef(alias=alias.text, offset=t.start, paths=paths))
+    if _next_is(lx, "{"):
+        lx.next()
+        _skip_block(lx)
+
+
+def _skip_list(lx: Lexer, t, m: dict) -> None:
+    """``channel <name> ( joints )`` / ``offset ( x y z )``: skip the parenthesised list."""
+    if t.text == "channel":
+        lx.next()
+    if not _next_is(lx, "("):
+        return
+    while True:
+        p = lx.next()
+        if p.kind == EOF or (p.kind == PUNCT and p.text == ")"):
+            return
+
+
+def _next_is(lx: Lexer, punct: str) -> bool:
+    nxt = lx.peek()
+    return nxt.kind == PUNCT and nxt.text == punct
+
+
+_KEYS = {"mesh": _path_key("mesh"), "inherit": _path_key("inherit"), "anim": _anim,
+         "channel": _skip_list, "offset": _skip_list}

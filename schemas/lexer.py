@@ -42,6 +42,7 @@ _MASTER = re.compile(
 ISSUE_CAP = 1000   # issues listed per rule and file by the lexer and the reader; the rest are counted
 
 NONFINITE_NAMES = {"nan", "inf", "infinity", "ind", "qnan", "snan"}
+_TOKEN_GROUPS = frozenset(("num", "str", "lit", "name", "punct"))
 
 
 class Tok:
@@ -125,59 +126,67 @@ class Lexer:
             self.pos = m.end()
             if g == "ws":
                 continue
-            if g == "lc":
-                if data.find(b"md5lint:", pos, self.pos) >= 0:
-                    self.directives.append(pos)
-                continue
-            if g == "bc":
-                close = data.find(b"*/", pos + 2, end)
-                if close < 0:
-                    self.issue(R.UNTERMINATED_COMMENT, "'/*' comment is never closed; the engine skips the rest of the file",
-                               pos, pos + 2)
-                    self.pos = end
-                    continue
-                nested = data.find(b"/*", pos + 2, close)
-                if nested >= 0:
-                    self.issue(R.NESTED_COMMENT, "'/*' inside a block comment (comments do not nest; the first '*/' ends it)",
-                               nested, nested + 2)
-                self.pos = close + 2
-                continue
-            if g == "nul":
-                self.nuls.append(pos)
-                continue
-            if g == "high":
-                self.issue(R.NON_ASCII_CHARACTER,
-                           f"{m.end() - pos} non-ASCII byte(s) outside a string (skipped as whitespace on "
-                           "signed-char builds, rejected by other loaders)", pos, m.end())
-                continue
+            if g in _TOKEN_GROUPS:
+                return self._token(g, m, pos)
+            self._trivia(g, m, pos)
+
+    def _token(self, g: str, m, pos: int) -> Tok:
+        text = m.group().decode("latin-1")
+        if g == "num":
+            return self._number_token(m, pos, text)
+        if g == "str" or g == "lit":
+            return self._string(pos, '"' if g == "str" else "'")
+        return Tok(NAME if g == "name" else PUNCT, pos, m.end(), text)
+
+    def _trivia(self, g: str, m, pos: int) -> None:
+        """What is not a token: comments, NULs, non-ASCII bytes and bytes the engine rejects."""
+        if g == "lc":
+            if self.data.find(b"md5lint:", pos, self.pos) >= 0:
+                self.directives.append(pos)
+        elif g == "bc":
+            self._block_comment(pos)
+        elif g == "nul":
+            self.nuls.append(pos)
+        elif g == "high":
+            self.issue(R.NON_ASCII_CHARACTER,
+                       f"{m.end() - pos} non-ASCII byte(s) outside a string (skipped as whitespace on "
+                       "signed-char builds, rejected by other loaders)", pos, m.end())
+        else:   # other: a byte the engine's lexer rejects
             text = m.group().decode("latin-1")
-            if g == "num":
-                if m.group("bad"):
-                    value, is_float, bad = float("nan"), True, self._bad_reason(m.group("bad"), text)
-                else:
-                    try:
-                        value, is_float, bad = _number(text)
-                        if is_float and not math.isfinite(value):
-                            bad = "out of the range of a float"
-                    except (ValueError, OverflowError):
-                        value, is_float, bad = float("nan"), True, "too many digits"
-                    if bad and not bad.startswith("'"):
-                        value = float("nan")
-                if bad and not bad.startswith("'"):
-                    self.issue(R.INVALID_NUMBER, f"invalid number '{text}': {bad}", pos, m.end())
-                elif bad:
-                    self.issue(R.LEADING_ZERO_NUMBER, bad, pos, m.end())
-                return Tok(NUM, pos, m.end(), text, value, is_float, bad)
-            if g == "str" or g == "lit":
-                return self._string(pos, '"' if g == "str" else "'")
-            if g == "name":
-                return Tok(NAME, pos, m.end(), text)
-            if g == "punct":
-                return Tok(PUNCT, pos, m.end(), text)
-            # other: a byte the engine's lexer rejects
-            self.issue(R.INVALID_CHARACTER, f"byte 0x{data[pos]:02x} ({text!r}) is not valid outside a string "
+            self.issue(R.INVALID_CHARACTER, f"byte 0x{self.data[pos]:02x} ({text!r}) is not valid outside a string "
                        "(the engine fails with 'unknown punctuation')", pos, pos + 1)
-            continue
+
+    def _block_comment(self, pos: int) -> None:
+        data, end = self.data, self.end
+        close = data.find(b"*/", pos + 2, end)
+        if close < 0:
+            self.issue(R.UNTERMINATED_COMMENT, "'/*' comment is never closed; the engine skips the rest of the file",
+                       pos, pos + 2)
+            self.pos = end
+            return
+        nested = data.find(b"/*", pos + 2, close)
+        if nested >= 0:
+            self.issue(R.NESTED_COMMENT, "'/*' inside a block comment (comments do not nest; the first '*/' ends it)",
+                       nested, nested + 2)
+        self.pos = close + 2
+
+    def _number_token(self, m, pos: int, text: str) -> Tok:
+        if m.group("bad"):
+            value, is_float, bad = float("nan"), True, self._bad_reason(m.group("bad"), text)
+        else:
+            try:
+                value, is_float, bad = _number(text)
+                if is_float and not math.isfinite(value):
+                    bad = "out of the range of a float"
+            except (ValueError, OverflowError):
+                value, is_float, bad = float("nan"), True, "too many digits"
+            if bad and not bad.startswith("'"):
+                value = float("nan")
+        if bad and not bad.startswith("'"):
+            self.issue(R.INVALID_NUMBER, f"invalid number '{text}': {bad}", pos, m.end())
+        elif bad:
+            self.issue(R.LEADING_ZERO_NUMBER, bad, pos, m.end())
+        return Tok(NUM, pos, m.end(), text, value, is_float, bad)
 
     @staticmethod
     def _bad_reason(bad: bytes, text: str) -> str:

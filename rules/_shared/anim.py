@@ -8,6 +8,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from schemas.blocks import engine_ints
+
 BIT_NAMES = ("Tx", "Ty", "Tz", "Qx", "Qy", "Qz")
 
 
@@ -23,11 +25,6 @@ class Spans:
     flags_valid: np.ndarray  # bool: readable and 0 <= flags <= 63
 
 
-def _ints(values: np.ndarray) -> np.ndarray:
-    with np.errstate(invalid="ignore"):
-        return np.trunc(np.clip(np.nan_to_num(values), -2**60, 2**60)).astype(np.int64)
-
-
 def spans(ctx) -> Spans | None:
     """Spans of the md5anim hierarchy, or None when there is no hierarchy block."""
 
@@ -37,7 +34,7 @@ def spans(ctx) -> Spans | None:
             return None
         f_raw, s_raw = h.col("flags"), h.col("start")
         readable = np.isfinite(f_raw) & np.isfinite(s_raw)
-        flags, start = _ints(f_raw), _ints(s_raw)
+        flags, start = engine_ints(f_raw), engine_ints(s_raw)
         bits = ((flags[:, None] >> np.arange(6)) & 1).astype(bool)
         return Spans(flags, start, bits, bits.sum(axis=1).astype(np.int64), readable,
                      readable & (flags >= 0) & (flags <= 63))

@@ -11,6 +11,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from schemas.blocks import engine_ints
+
 from schemas.document import Mesh
 
 
@@ -26,17 +28,12 @@ class WeightRanges:
     num_weights: int       # weight records present
 
 
-def _ints(values: np.ndarray) -> np.ndarray:
-    with np.errstate(invalid="ignore"):
-        return np.trunc(np.clip(np.nan_to_num(values), -2**60, 2**60)).astype(np.int64)
-
-
 def weight_ranges(ctx, mesh: Mesh) -> WeightRanges:
     def compute() -> WeightRanges:
         v = mesh.verts
         s_raw, c_raw = v.col("start"), v.col("count")
         readable = np.isfinite(s_raw) & np.isfinite(c_raw)
-        start, count = _ints(s_raw), _ints(c_raw)
+        start, count = engine_ints(s_raw), engine_ints(c_raw)
         nw = len(mesh.weights)
         in_bounds = readable & (start >= 0) & (start + np.maximum(count, 0) <= nw)
         return WeightRanges(start, count, readable, in_bounds, in_bounds & (count >= 1), nw)
@@ -70,7 +67,7 @@ def tri_corners(ctx, mesh: Mesh) -> tuple[np.ndarray, np.ndarray]:
 
     def compute():
         raw = mesh.tris.cols("v0", "v1", "v2")
-        return _ints(raw), np.isfinite(raw)
+        return engine_ints(raw), np.isfinite(raw)
 
     return ctx.shared(("mesh.tri_corners", mesh.index), compute)
 
@@ -80,7 +77,7 @@ def weight_joints(ctx, mesh: Mesh) -> tuple[np.ndarray, np.ndarray]:
 
     def compute():
         raw = mesh.weights.col("joint")
-        return _ints(raw), np.isfinite(raw)
+        return engine_ints(raw), np.isfinite(raw)
 
     return ctx.shared(("mesh.weight_joints", mesh.index), compute)
 

@@ -403,7 +403,6 @@ def _node_bounds(lv: _Level, pose, item, pn):
 
 
 GROUPS = (16, 4)      # frame groups bounded together (interval poses), largest first
-_DEBUG = False
 GROUP_SLACK = 3.0     # a group is used when its (crude) pose-spread estimate stays below this (units)
 
 
@@ -437,8 +436,6 @@ def _items(r, t, bmin, bmax, tol, omax):
         with np.errstate(invalid="ignore"):
             spread = (rr[-1].max(axis=(2, 3)) * omax[None, :] * 3 + trr[-1].max(axis=2)).max(axis=1)
         spread_ok[g] = spread <= GROUP_SLACK                 # NaN: not ok
-        if _DEBUG:
-            print(g, np.percentile(spread, [10, 50, 90]))
         offsets[g] = base
         base += starts.size
     pose = tuple(np.concatenate(x) for x in (rc, rr, tc, trr, cc, cr))

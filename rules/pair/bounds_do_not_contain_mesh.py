@@ -65,19 +65,12 @@ class Options(BaseModel):
                              "frame's bounds (the engine's r_checkBounds epsilon is 1)")
 
 
-_TREES: dict[int, tuple[object, object]] = {}   # id(mesh document) -> (document, tree); a few, most recent
-
-
-def _tree(mesh):
-    hit = _TREES.get(id(mesh))
-    if hit is not None and hit[0] is mesh:
-        return hit[1]
-    skin = skinning.mesh_skin(mesh)
-    tree = skinning.build_tree(skin) if skin is not None else None
-    if len(_TREES) >= 4:
-        _TREES.pop(next(iter(_TREES)))
-    _TREES[id(mesh)] = (mesh, tree)
-    return tree
+def _tree(ctx: LintContext):
+    """The mesh's skinning tree, built once per mesh and run (every anim of the mesh shares it)."""
+    def build():
+        skin = skinning.mesh_skin(ctx.mesh)
+        return skinning.build_tree(skin) if skin is not None else None
+    return ctx.mesh_shared("skinning.tree", build)
 
 
 def excess(ctx: LintContext, tolerance: float, naive: bool = False):
@@ -94,7 +87,7 @@ def excess(ctx: LintContext, tolerance: float, naive: bool = False):
     anim = ctx.doc
     if anim.bounds is None or not len(anim.bounds):
         return None
-    tree = _tree(ctx.mesh)
+    tree = _tree(ctx)
     if tree is None:
         return None
     pose = skinning.pose_arrays(anim, mp)

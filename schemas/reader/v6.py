@@ -87,38 +87,12 @@ def read_v6_mesh(r: Reader) -> list[ReaderIssue]:
     nbones, at = v.count("numbones", "numbones")
     names: list[str] = []
     while v.is_kw("bone"):
-        i = len(names)
-        path = f"bones[{i}]"
-        if not v.index_block("bone", i, path):
+        path = f"bones[{len(names)}]"
+        if v.index_block("bone", len(names), path):
+            names.append(_v6_bone(v, len(names), path, names, at))
+        else:
             v.skip_block()
             names.append("")
-            continue
-        name, parent, mat = "", None, 0
-        while not v.at_eof() and not (v.tok.kind == PUNCT and v.tok.text == "}"):
-            kw = v.advance()
-            if kw.text == "name":
-                name = v.advance().text
-            elif kw.text == "bindpos":
-                for _ in range(3):
-                    v.read_number(f"{path}.bindpos")
-            elif kw.text == "bindmat":
-                while mat < 9 and (v.tok.kind == NUM or (v.tok.kind == PUNCT and v.tok.text == "-")):
-                    if v.read_number(f"{path}.bindmat") is None:
-                        break
-                    mat += 1
-                if mat != 9:
-                    v.fault(f"bone {i} has a bindmat of {mat} values (expected 9)", kw.start, kw.end, path)
-            elif kw.text == "parent":
-                parent = v.advance()
-            else:
-                v.fault(f"unknown key {v.describe(kw)} in bone {i}", kw.start, kw.end, path)
-        v.expect_punct("}", path)
-        if name in names:
-            v.fault(f"bone {i} repeats the name {name!r}", at, at + 1, path)
-        if parent is not None and parent.text not in names:
-            v.fault(f"bone {i} ({name!r}) names parent {parent.text!r}, which is not an earlier bone",
-                    parent.start, parent.end, f"{path}.parent")
-        names.append(name)
     v.check_count(nbones, at, len(names), "bones", "numbones")
     nmeshes, at = v.count("nummeshes", "nummeshes")
     m = 0
@@ -132,6 +106,41 @@ def read_v6_mesh(r: Reader) -> list[ReaderIssue]:
     v.check_count(nmeshes, at, m, "meshes", "nummeshes")
     return v.issues + [ReaderIssue(rule=R.UNSUPPORTED_VERSION, message=f"MD5Version 6 structure: {msg}",
                                    start=s, end=e) for rule, msg, s, e in v.lx.issues]
+
+
+def _v6_bone(v: _V6, i: int, path: str, names: list[str], at: int) -> str:
+    """One ``bone i { name .. bindpos .. bindmat .. [parent ..] }`` body: its name."""
+    name, parent = "", None
+    while not v.at_eof() and not (v.tok.kind == PUNCT and v.tok.text == "}"):
+        kw = v.advance()
+        if kw.text == "name":
+            name = v.advance().text
+        elif kw.text == "bindpos":
+            for _ in range(3):
+                v.read_number(f"{path}.bindpos")
+        elif kw.text == "bindmat":
+            _v6_bindmat(v, kw, i, path)
+        elif kw.text == "parent":
+            parent = v.advance()
+        else:
+            v.fault(f"unknown key {v.describe(kw)} in bone {i}", kw.start, kw.end, path)
+    v.expect_punct("}", path)
+    if name in names:
+        v.fault(f"bone {i} repeats the name {name!r}", at, at + 1, path)
+    if parent is not None and parent.text not in names:
+        v.fault(f"bone {i} ({name!r}) names parent {parent.text!r}, which is not an earlier bone",
+                parent.start, parent.end, f"{path}.parent")
+    return name
+
+
+def _v6_bindmat(v: _V6, kw, i: int, path: str) -> None:
+    mat = 0
+    while mat < 9 and (v.tok.kind == NUM or (v.tok.kind == PUNCT and v.tok.text == "-")):
+        if v.read_number(f"{path}.bindmat") is None:
+            break
+        mat += 1
+    if mat != 9:
+        v.fault(f"bone {i} has a bindmat of {mat} values (expected 9)", kw.start, kw.end, path)
 
 
 def _v6_mesh(v: _V6, path: str, nbones: int):
@@ -193,45 +202,71 @@ def read_v6_anim(r: Reader) -> list[ReaderIssue]:
                                    start=s, end=e) for rule, msg, s, e in v.lx.issues]
 
 
-def _v6_channel(v: _V6, c: int, path: str):
-    lo = hi = nkeys = None
-    keys_at = v.tok.start
-    nvalues = 0
-    while not v.at_eof() and not (v.tok.kind == PUNCT and v.tok.text == "}"):
-        kw = v.advance()
-        if kw.kind not in (NAME, STR):
-            v.fault(f"expected a channel key, found {v.describe(kw)}", kw.start, kw.end, path)
-            continue
+class _Channel:
+    """What one v6 ``channel i { ... }`` declares, read key by key."""
+
+    def __init__(self, v: _V6, c: int, path: str):
+        self.v, self.c, self.path = v, c, path
+        self.lo = self.hi = self.nkeys = None
+        self.keys_at = v.tok.start
+        self.nvalues = 0
+
+    def key(self, kw) -> None:
+        v, path = self.v, self.path
         if kw.text == "joint":
             v.advance()
         elif kw.text == "attribute":
             a = v.advance()
             if a.text not in ATTRIBUTES:
-                v.fault(f"channel {c} has attribute {a.text!r} (expected one of x y z yaw pitch roll)",
+                v.fault(f"channel {self.c} has attribute {a.text!r} (expected one of x y z yaw pitch roll)",
                         a.start, a.end, f"{path}.attribute")
         elif kw.text in ("starttime", "endtime", "framerate"):
             v.read_number(f"{path}.{kw.text}")
         elif kw.text == "strings":
-            got = v.read_number(f"{path}.strings", want_int=True)
-            for _ in range(int(got[0]) if got is not None and got[0] == got[0] and got[0] > 0 else 0):
-                if v.tok.kind in (STR, NAME):
-                    v.advance()
+            self.strings()
         elif kw.text == "range":
             a, b = v.read_number(f"{path}.range", True), v.read_number(f"{path}.range", True)
-            lo, hi = (a[0] if a else None), (b[0] if b else None)
+            self.lo, self.hi = (a[0] if a else None), (b[0] if b else None)
         elif kw.text == "keys":
-            got = v.read_number(f"{path}.keys", want_int=True)
-            nkeys, keys_at = (int(got[0]) if got is not None and got[0] == got[0] else None), kw.start
-            while v.tok.kind == NUM or (v.tok.kind == PUNCT and v.tok.text == "-"):
-                if v.read_number(f"{path}.keys") is None:
-                    break
-                nvalues += 1
+            self.keys(kw)
         else:
             v.fault(f"unknown channel key {v.describe(kw)}", kw.start, kw.end, path)
+
+    def strings(self) -> None:
+        v = self.v
+        got = v.read_number(f"{self.path}.strings", want_int=True)
+        n = got[0] if got is not None and got[0] == got[0] else 0
+        while n > 0 and v.tok.kind in (STR, NAME):     # never loop by the declared count alone
+            v.advance()
+            n -= 1
+
+    def keys(self, kw) -> None:
+        v = self.v
+        got = v.read_number(f"{self.path}.keys", want_int=True)
+        self.nkeys = int(got[0]) if got is not None and got[0] == got[0] else None
+        self.keys_at = kw.start
+        while v.tok.kind == NUM or (v.tok.kind == PUNCT and v.tok.text == "-"):
+            if v.read_number(f"{self.path}.keys") is None:
+                break
+            self.nvalues += 1
+
+    def check(self) -> None:
+        v, c, at = self.v, self.c, self.keys_at
+        if self.nkeys is not None and self.nkeys != self.nvalues:
+            v.fault(f"channel {c} declares {self.nkeys} keys but {self.nvalues} values follow", at, at + 4,
+                    f"{self.path}.keys")
+        if self.nkeys is not None and self.lo is not None and self.hi is not None and self.hi - self.lo != self.nkeys:
+            v.fault(f"channel {c} has range {self.lo:g} {self.hi:g} ({self.hi - self.lo:g} frames) but "
+                    f"{self.nkeys} keys", at, at + 4, f"{self.path}.range")
+
+
+def _v6_channel(v: _V6, c: int, path: str):
+    ch = _Channel(v, c, path)
+    while not v.at_eof() and not (v.tok.kind == PUNCT and v.tok.text == "}"):
+        kw = v.advance()
+        if kw.kind not in (NAME, STR):
+            v.fault(f"expected a channel key, found {v.describe(kw)}", kw.start, kw.end, path)
+            continue
+        ch.key(kw)
     v.expect_punct("}", path)
-    if nkeys is not None and nkeys != nvalues:
-        v.fault(f"channel {c} declares {nkeys} keys but {nvalues} values follow", keys_at, keys_at + 4,
-                f"{path}.keys")
-    if nkeys is not None and lo is not None and hi is not None and hi - lo != nkeys:
-        v.fault(f"channel {c} has range {lo:g} {hi:g} ({hi - lo:g} frames) but {nkeys} keys", keys_at,
-                keys_at + 4, f"{path}.range")
+    ch.check()
