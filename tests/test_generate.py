@@ -283,16 +283,17 @@ def test_shrunk_bounds_are_caught_by_the_pair_rule(mesh40):
 ROOT_OFFSET = (0.0, 0.0, 40.0)
 
 
-@pytest.mark.xfail(strict=False, reason="MD604 skins with the root translation as written (naive frame); "
-                   "the engine subtracts baseframe[0].t first (docs/engine.md §5.3/§5.5), so bounds "
-                   "written around the naive pose are wrong by root_offset but pass today")
 def test_root_offset_naive_bounds_are_flagged(mesh40):
+    """Bounds around the pose as the file's numbers place it are off by the root's base translation
+    in the engine (docs/engine.md §5.5): MD604 reports exactly that offset, on every frame."""
+    import re
     a = make_anim(mesh40, frames=10, seed=6, root_offset=ROOT_OFFSET, bounds="naive")
-    assert "MD604" in _codes(_pair(mesh40, a))
+    (d,) = [d for r in _pair(mesh40, a) for d in r.diagnostics]
+    assert d.code == "MD604" and "-z" in d.message and "10 of 10 frames" in d.message
+    amount = float(re.search(r"extends ([0-9.]+) units", d.message).group(1))
+    assert abs(amount - ROOT_OFFSET[2]) < 0.01
 
 
-@pytest.mark.xfail(strict=False, reason="MD604 skins in the naive frame today and reports an excess of "
-                   "|root_offset| on every frame of correct engine-frame bounds")
 def test_root_offset_engine_frame_bounds_are_clean(mesh40):
     a = make_anim(mesh40, frames=10, seed=6, root_offset=ROOT_OFFSET, bounds="exact")
     assert _diags(_pair(mesh40, a)) == []

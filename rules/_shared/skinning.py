@@ -11,11 +11,14 @@ space down the **mesh's** parent list (§5.1).
 
 Vertex (§5.4): sum over its weights of bias · (t_joint + R_joint · offset), without normalisation.
 
-Root translation (§5.3, §5.5): the bounds in an md5anim are model-space boxes of the posed mesh
-including root movement, as id's Maya exporter (and gen_md5.py) computes them. We therefore skin
-with the root translation exactly as written in the file; the engine's load-time subtraction of
-baseframe[0].t from the root and its matching subtraction of the root offset from the bounds
-cancel out.
+Root translation (§5.3, §5.5), the engine's frame: ``idMD5Anim::LoadAnim`` subtracts the root's
+baseframe translation ``baseFrame[0].t`` from every frame's animated root translation components and
+then zeroes ``baseFrame[0].t``, so in the engine joint 0's translation in frame f is the file's value
+minus ``baseFrame[0].t`` on every axis (``engine_local_poses``). The bounds are used as written
+(``GetBounds`` subtracts the remaining root offset and ``idAnimBlend::AddBounds`` adds it back), so
+what the engine needs is: the mesh skinned with the engine's pose lies inside ``bounds[f]``. When
+the root's baseframe translation is zero (id's Maya exporter moves joint 0 to the origin) this is
+the same as skinning the file's values as written.
 
 Speed: ``bounds_excess`` is exact but does not skin every vertex in every frame. Vertices are put
 in a Morton-ordered implicit tree (leaves of 8, fan-out 8). Each node stores, per joint used by its
@@ -98,6 +101,16 @@ def local_poses(flags: np.ndarray, starts: np.ndarray, baseframe: np.ndarray, fr
                         pose[:, js, b])
         pose[:, js, b] = vals
     return pose[:, :nj]
+
+
+def engine_local_poses(flags: np.ndarray, starts: np.ndarray, baseframe: np.ndarray, frames: np.ndarray
+                       ) -> np.ndarray:
+    """``local_poses`` in the engine's frame: joint 0's translation less ``baseframe[0].t`` (what
+    ``idMD5Anim::LoadAnim`` does to the root at load time; see the module docstring)."""
+    pose = local_poses(flags, starts, baseframe, frames)
+    if pose.shape[1]:
+        pose[:, 0, 0:3] -= baseframe[0, 0:3]
+    return pose
 
 
 def model_poses(local: np.ndarray, parents: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -553,7 +566,7 @@ def frame_bounds_excess(tree: SkinTree, pose, parents: np.ndarray, bounds: np.nd
     for a in range(0, nf, batch):
         b = min(nf, a + batch)
         # one frame more: the engine reads frames as one flat array (an overrun reads the next frame)
-        local = local_poses(flags, starts, base, mat[a:b + 1])[: b - a]
+        local = engine_local_poses(flags, starts, base, mat[a:b + 1])[: b - a]
         r, t = model_poses(local, parents)
         bmin, bmax = bounds[a:b, 0:3], bounds[a:b, 3:6]
         if naive:

@@ -10,11 +10,15 @@ skinned mesh extends beyond its bounds by more than the tolerance on some axis. 
 anim names the worst frame, the side (for example ``+x``) and the amount, and counts the offending
 frames.
 
-The bounds are read as what the file stores: model-space boxes of the posed mesh including root
-movement, as id's Maya exporter writes them (§5.5, §9.1); the engine's load-time removal of the
-root offset from both the pose and the bounds (§5.3) cancels out, so the check skins with the root
-translation as written. Vertices whose weights or joints are out of range, and anims whose
-skeleton does not match the mesh, are left to the rules that report those errors.
+The test is the engine's (§5.5): ``idMD5Anim::LoadAnim`` subtracts the root joint's baseframe
+translation from the root's translation in every frame, while the bounds stay as written
+(``idMD5Anim::GetBounds`` and ``idAnimBlend::AddBounds`` only take off and put back the root motion
+that remains). So the mesh is skinned with the root translation less ``baseframe[0]``'s, and must
+lie inside ``bounds[f]``. Files whose root starts at the origin (id's Maya exporter moves joint 0
+there) are unaffected; for the others, bounds written relative to the root's base position are
+correct, and bounds written around the pose as the file's numbers place it are off by that
+position. Vertices whose weights or joints are out of range, and anims whose skeleton does not
+match the mesh, are left to the rules that report those errors.
 
 The check is exact but fast: a conservative per-node bound of the vertices (a tree over the mesh)
 clears most frames and vertices, and only the vertices it cannot clear are skinned exactly.
