@@ -27,7 +27,8 @@ class Finding:
     ``start``/``end`` are byte offsets. When ``token`` is given, ``start`` is the offset of a
     record's first token and the finding points at the record's ``token``-th token (a
     negative number counts as one token), which the engine resolves lazily.
-    ``severity`` may be set only by rules whose documented default differs per file kind.
+    ``severity`` may be set only by rules whose documented default differs by case (per file kind,
+    or per kind of defect). ``help`` replaces the rule's one-line fix hint for this finding.
     """
 
     message: str
@@ -36,6 +37,7 @@ class Finding:
     path: str = ""
     token: int | None = None
     severity: str | None = None
+    help: str | None = None
 
 
 @dataclass(frozen=True)
@@ -50,6 +52,7 @@ class Rule:
     check: Callable[..., Iterable[Finding]]
     module: str
     kind_severity: Mapping[str, str] = field(default_factory=dict)
+    help: str = ""                # one line: how to fix a finding of this rule
 
     def default_severity(self, kind: str) -> str:
         return self.kind_severity.get(kind, self.severity)
@@ -72,16 +75,17 @@ def _split_doc(doc: str | None) -> tuple[str, str]:
     return first.strip(), rest.strip()
 
 
-def rule(*, code: str, name: str, severity: str, targets: Iterable[str],
+def rule(*, code: str, name: str, severity: str, targets: Iterable[str], help: str,
          options: type[BaseModel] = NoOptions, kind_severity: Mapping[str, str] | None = None):
-    """Attach rule metadata to a module's ``check`` function (the module docstring is the doc)."""
+    """Attach rule metadata to a module's ``check`` function (the module docstring is the doc).
+    ``help`` is the one-line fix hint every diagnostic of the rule carries."""
 
     def wrap(fn):
         mod = sys.modules[fn.__module__]
         summary, doc = _split_doc(mod.__doc__)
         fn.rule = Rule(code=code, name=name, severity=severity, targets=tuple(targets),
                        summary=summary, doc=doc, options=options, check=fn,
-                       module=fn.__module__, kind_severity=dict(kind_severity or {}))
+                       module=fn.__module__, kind_severity=dict(kind_severity or {}), help=help)
         for t in fn.rule.targets:
             if t not in TARGETS:
                 raise ValueError(f"{code}: unknown target {t!r}")

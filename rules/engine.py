@@ -84,7 +84,7 @@ def diagnostic(r: Rule, f: Finding, source: SourceMap, level: str) -> Diagnostic
     span = source.span(start, end)
     return Diagnostic(code=r.code, rule=r.name, severity=level, message=f.message,
                       line=span.line, column=span.column, end_line=span.end_line,
-                      end_column=span.end_column, path=f.path)
+                      end_column=span.end_column, path=f.path, help=f.help or r.help or None)
 
 
 INTERNAL_ERROR = "MD902"

@@ -28,11 +28,28 @@ class Diagnostic(BaseModel):
     end_line: int = Field(ge=1)
     end_column: int = Field(ge=1, description="1-based column just after the last character")
     path: str = Field(description="Structural path such as meshes[1].weights[57].joint")
+    help: str | None = Field(default=None, description="How to fix it, in one line")
+
+
+class FileStats(BaseModel):
+    """What the file holds (records read, as the engine would use them)."""
+
+    joints: int | None = None
+    meshes: int | None = None
+    verts: int | None = None
+    tris: int | None = None
+    weights: int | None = None
+    frames: int | None = None
+    frame_rate: int | None = None
+    duration: float | None = Field(default=None, description="Seconds: (frames - 1) / frameRate")
+    animated_components: int | None = None
+    cuts: int | None = None
 
 
 class FileReport(BaseModel):
     path: str
     kind: Kind
+    stats: FileStats | None = Field(default=None, description="What the file holds")
     diagnostics: list[Diagnostic] = Field(default_factory=list)
     paired_mesh: str | None = Field(
         default=None, description="For an md5anim: the md5mesh it was checked against, if any")

@@ -161,7 +161,8 @@ def mesh40():
 @pytest.mark.parametrize("kw", ANIM_CASES, ids=lambda kw: ",".join(f"{k}={v}" for k, v in kw.items()) or "default")
 def test_pair_is_clean_and_anim_reads_back_exactly(mesh40, kw):
     a = make_anim(mesh40, seed=9, **kw)
-    assert _diags(_pair(mesh40, a)) == []
+    # a one-frame anim animates nothing: a still pose, which only the portability note MD507 mentions
+    assert _diags(_pair(mesh40, a)) == [] if a.num_components else _codes(_pair(mesh40, a)) == {"MD507"}
     doc = read(a.data, "md5anim")
     assert doc.issues == [] and doc.complete
     nf = kw.get("frames", 10)

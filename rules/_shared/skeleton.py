@@ -12,6 +12,7 @@ import numpy as np
 
 from rules._shared.anim import joint_label, spans  # noqa: F401  (joint_label re-exported)
 from rules._shared.header import declared
+from rules._shared.tolerance import beyond
 
 # where a joint's orientation sits in its record, and the path segment naming it
 ORIENTATION = "orientation"
@@ -94,7 +95,7 @@ def _frame_quat_excess(ctx, tolerance: float) -> list[FrameQuatExcess]:
                 n2[:, anim] += fr.values[s + comp[anim, a][None, :]] ** 2
             n2[:, ~anim] += base[~anim, a] ** 2
         n2 = np.where(np.isnan(n2), -np.inf, n2)
-        bad = n2 > limit
+        bad = beyond(n2, limit)
         nbad += bad.sum(axis=0)
         row = n2.argmax(axis=0)
         val = n2[row, np.arange(joints.size)]

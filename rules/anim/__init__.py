@@ -7,4 +7,5 @@ MODULES = (
     "component_span_overlap",
     "inverted_bounds",
     "baseframe_not_frame_zero",
+    "no_animated_components",
 )

@@ -94,7 +94,8 @@ from rules.base import Finding, NoOptions, rule
 from rules.context import LintContext
 
 
-@rule(code="MD503", name="animated-components-mismatch", severity="warning", targets=("md5anim",))
+@rule(code="MD503", name="animated-components-mismatch", severity="warning", targets=("md5anim",),
+      help="Set numAnimatedComponents to the number of components the flags animate")
 def check(ctx: LintContext, options: NoOptions) -> Iterator[Finding]:
     sp = spans(ctx)
     nac = num_animated_components(ctx)

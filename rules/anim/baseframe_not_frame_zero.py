@@ -16,6 +16,11 @@ a different pose than when the anim plays (engine-behaviour.md §5.3, checklist 
 exporter always writes baseframe = frame 0; the nemyax Blender exporter writes the rest pose
 (engine-behaviour.md §9.1, §9.2).
 
+Severity: info. The engine shows the baseframe only when a first frame is pinned (a ``frame 1``
+command, or a mesh made for an anim); an anim that just plays never shows it. On real files the
+rule fires on essentially every Blender export (29 of 48 anims of the test corpus), all of which
+play correctly, so it is a portability note, not a warning.
+
 Example
 -------
 ```md5anim
@@ -101,6 +106,7 @@ from pydantic import BaseModel, ConfigDict, Field
 
 from rules._shared.anim import BIT_NAMES, joint_label, num_animated_components, spans
 from rules._shared.text import plural
+from rules._shared.tolerance import beyond
 from rules.base import Finding, rule
 from rules.context import LintContext
 
@@ -112,8 +118,9 @@ class Options(BaseModel):
                              description="Largest accepted |frame 0 component - baseframe component|")
 
 
-@rule(code="MD506", name="baseframe-not-frame-zero", severity="warning", targets=("md5anim",),
-      options=Options)
+@rule(code="MD506", name="baseframe-not-frame-zero", severity="info", targets=("md5anim",),
+      options=Options,
+      help="Write the baseframe equal to frame 0 (as id's exporter does), if the first frame may be pinned")
 def check(ctx: LintContext, options: Options) -> Iterator[Finding]:
     d, sp, nac = ctx.doc, spans(ctx), num_animated_components(ctx)
     if sp is None or d.baseframe is None or d.frames is None or not len(d.frames) or not nac:
@@ -139,13 +146,13 @@ def check(ctx: LintContext, options: Options) -> Iterator[Finding]:
         q0, q1 = _quat(base[:, 3:]), _quat(pose0[:, 3:])
         turn = np.minimum(np.linalg.norm(q0 - q1, axis=1), np.linalg.norm(q0 + q1, axis=1))
         turn = np.where(bits[:, 3:].any(axis=1), turn, 0.0)
-        off = (moved > options.tolerance).any(axis=1) | (turn > options.tolerance)
+        off = beyond(moved, options.tolerance, base[:, :3]).any(axis=1) | beyond(turn, options.tolerance)
     joints = np.flatnonzero(off)
     if not joints.size:
         return
     i = int(joints[0])
     h, b = d.hierarchy, d.baseframe
-    if (moved[i] > options.tolerance).any():
+    if beyond(moved[i], options.tolerance, base[i, :3]).any():
         k = int(np.argmax(moved[i]))
         what = f"{BIT_NAMES[k]} {base[i, k]:.6g} in the baseframe vs {pose0[i, k]:.6g} in frame 0"
     else:
@@ -153,7 +160,8 @@ def check(ctx: LintContext, options: Options) -> Iterator[Finding]:
         dot = min(1.0, abs(float(np.dot(q0[i], q1[i]))))
         what = f"orientation turned by {np.degrees(2 * np.arccos(dot)):.3g} degrees"
     yield Finding(f"The baseframe differs from frame 0 for {plural(joints.size, 'animated joint')} (first: "
-                  f"{joint_label(h.names, i)}, {what}; tolerance {options.tolerance:g})",
+                  f"{joint_label(h.names, i)}, {what}; tolerance {options.tolerance:g}); a pinned first frame "
+                  "shows the baseframe's pose",
                   start=int(b.offsets[i]), token=b.TOKENS[("x", "y", "z", "qx", "qy", "qz")[k]],
                   path=b.row_path(i))
 

@@ -108,7 +108,8 @@ from rules.base import Finding, NoOptions, rule
 from rules.context import LintContext
 
 
-@rule(code="MD502", name="component-span-out-of-range", severity="error", targets=("md5anim",))
+@rule(code="MD502", name="component-span-out-of-range", severity="error", targets=("md5anim",),
+      help="Make the joint's startIndex and span lie inside the frame values")
 def check(ctx: LintContext, options: NoOptions) -> Iterator[Finding]:
     sp = spans(ctx)
     nac = num_animated_components(ctx)

@@ -98,7 +98,8 @@ from rules.base import Finding, NoOptions, rule
 from rules.context import LintContext
 
 
-@rule(code="MD504", name="component-span-overlap", severity="warning", targets=("md5anim",))
+@rule(code="MD504", name="component-span-overlap", severity="warning", targets=("md5anim",),
+      help="Give each animated joint its own range of frame values")
 def check(ctx: LintContext, options: NoOptions) -> Iterator[Finding]:
     sp = spans(ctx)
     if sp is None:

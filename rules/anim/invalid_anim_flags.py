@@ -93,7 +93,8 @@ from rules.base import Finding, NoOptions, rule
 from rules.context import LintContext
 
 
-@rule(code="MD501", name="invalid-anim-flags", severity="error", targets=("md5anim",))
+@rule(code="MD501", name="invalid-anim-flags", severity="error", targets=("md5anim",),
+      help="Set the joint's flags to a value in 0..63 (one bit per animated component)")
 def check(ctx: LintContext, options: NoOptions) -> Iterator[Finding]:
     sp = spans(ctx)
     if sp is None:

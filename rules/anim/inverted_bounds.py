@@ -94,7 +94,8 @@ from rules.context import LintContext
 _AXES = "xyz"
 
 
-@rule(code="MD505", name="inverted-bounds", severity="warning", targets=("md5anim",))
+@rule(code="MD505", name="inverted-bounds", severity="warning", targets=("md5anim",),
+      help="Swap the minimum and maximum on the axes where they are inverted")
 def check(ctx: LintContext, options: NoOptions) -> Iterator[Finding]:
     b = ctx.doc.bounds
     if b is None or not len(b):

@@ -65,7 +65,8 @@ from rules.camera import valid_cuts
 from rules.context import LintContext
 
 
-@rule(code="MD707", name="camera-cut-count-mismatch", severity="error", targets=("md5camera",))
+@rule(code="MD707", name="camera-cut-count-mismatch", severity="error", targets=("md5camera",),
+      help="Set numCuts to the number of cuts in the cuts block")
 def check(ctx: LintContext, options: NoOptions) -> Iterator[Finding]:
     n = valid_cuts(ctx.doc)
     if n is None or ctx.doc.cuts_end is None or len(ctx.doc.cuts) == n:

@@ -66,7 +66,8 @@ from rules.camera import valid_frames
 from rules.context import LintContext
 
 
-@rule(code="MD704", name="camera-cut-out-of-range", severity="error", targets=("md5camera",))
+@rule(code="MD704", name="camera-cut-out-of-range", severity="error", targets=("md5camera",),
+      help="Move the cut into 1..numFrames-1")
 def check(ctx: LintContext, options: NoOptions) -> Iterator[Finding]:
     frames = valid_frames(ctx.doc)
     if frames is None:

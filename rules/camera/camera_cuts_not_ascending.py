@@ -69,7 +69,8 @@ from rules.base import Finding, NoOptions, rule
 from rules.context import LintContext
 
 
-@rule(code="MD705", name="camera-cuts-not-ascending", severity="warning", targets=("md5camera",))
+@rule(code="MD705", name="camera-cuts-not-ascending", severity="warning", targets=("md5camera",),
+      help="Sort the cuts in ascending order and drop repeats")
 def check(ctx: LintContext, options: NoOptions) -> Iterator[Finding]:
     prev = None
     for i, c in enumerate(ctx.doc.cuts):

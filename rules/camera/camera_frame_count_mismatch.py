@@ -59,7 +59,8 @@ from rules.camera import valid_frames
 from rules.context import LintContext
 
 
-@rule(code="MD706", name="camera-frame-count-mismatch", severity="error", targets=("md5camera",))
+@rule(code="MD706", name="camera-frame-count-mismatch", severity="error", targets=("md5camera",),
+      help="Set numFrames to the number of camera frames")
 def check(ctx: LintContext, options: NoOptions) -> Iterator[Finding]:
     frames = valid_frames(ctx.doc)
     cam = ctx.doc.camera

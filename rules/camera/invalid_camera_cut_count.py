@@ -59,7 +59,8 @@ from rules.camera import header_int, valid_frames
 from rules.context import LintContext
 
 
-@rule(code="MD703", name="invalid-camera-cut-count", severity="error", targets=("md5camera",))
+@rule(code="MD703", name="invalid-camera-cut-count", severity="error", targets=("md5camera",),
+      help="Set numCuts to the number of cuts (at most numFrames)")
 def check(ctx: LintContext, options: NoOptions) -> Iterator[Finding]:
     n, s = header_int(ctx.doc, "num_cuts")
     frames = valid_frames(ctx.doc)

@@ -57,7 +57,8 @@ from rules.base import Finding, NoOptions, rule
 from rules.context import LintContext
 
 
-@rule(code="MD708", name="invalid-camera-fov", severity="warning", targets=("md5camera",))
+@rule(code="MD708", name="invalid-camera-fov", severity="warning", targets=("md5camera",),
+      help="Give the frame a field of view between 0 and 180 degrees")
 def check(ctx: LintContext, options: NoOptions) -> Iterator[Finding]:
     cam = ctx.doc.camera
     if cam is None or not len(cam):

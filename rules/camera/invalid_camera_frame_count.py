@@ -54,7 +54,8 @@ from rules.camera import header_int
 from rules.context import LintContext
 
 
-@rule(code="MD701", name="invalid-camera-frame-count", severity="error", targets=("md5camera",))
+@rule(code="MD701", name="invalid-camera-frame-count", severity="error", targets=("md5camera",),
+      help="Set numFrames to at least 1")
 def check(ctx: LintContext, options: NoOptions) -> Iterator[Finding]:
     n, s = header_int(ctx.doc, "num_frames")
     if n is not None and n < 1:

@@ -57,7 +57,8 @@ from rules.camera import header_int
 from rules.context import LintContext
 
 
-@rule(code="MD702", name="invalid-camera-frame-rate", severity="error", targets=("md5camera",))
+@rule(code="MD702", name="invalid-camera-frame-rate", severity="error", targets=("md5camera",),
+      help="Set frameRate to a positive integer")
 def check(ctx: LintContext, options: NoOptions) -> Iterator[Finding]:
     n, s = header_int(ctx.doc, "frame_rate")
     if n is not None and n <= 0:

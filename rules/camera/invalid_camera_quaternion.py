@@ -61,6 +61,7 @@ from typing import Iterator
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field
 
+from rules._shared.tolerance import beyond
 from rules.base import Finding, rule
 from rules.context import LintContext
 
@@ -71,7 +72,8 @@ class Options(BaseModel):
     tolerance: float = Field(default=1e-4, ge=0, description="allowed excess of x²+y²+z² over 1")
 
 
-@rule(code="MD709", name="invalid-camera-quaternion", severity="warning", targets=("md5camera",), options=Options)
+@rule(code="MD709", name="invalid-camera-quaternion", severity="warning", targets=("md5camera",), options=Options,
+      help="Normalise the orientation (x, y, z of a unit quaternion) before writing it")
 def check(ctx: LintContext, options: Options) -> Iterator[Finding]:
     cam = ctx.doc.camera
     if cam is None or not len(cam):
@@ -79,7 +81,7 @@ def check(ctx: LintContext, options: Options) -> Iterator[Finding]:
     q = cam.cols("qx", "qy", "qz")
     n2 = (q * q).sum(axis=1)
     with np.errstate(invalid="ignore"):
-        bad = n2 > 1.0 + options.tolerance
+        bad = beyond(n2, 1.0 + options.tolerance)
     for i in np.flatnonzero(bad).tolist():
         yield Finding(f"Camera frame {i} has an orientation with x²+y²+z² = {n2[i]:.6g} > 1 (not a unit "
                       "quaternion; the engine does not normalise it)",

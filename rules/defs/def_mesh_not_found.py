@@ -37,7 +37,8 @@ from rules.context import LintContext
 from rules.defs import refs
 
 
-@rule(code="MD801", name="def-mesh-not-found", severity="warning", targets=("def",))
+@rule(code="MD801", name="def-mesh-not-found", severity="warning", targets=("def",),
+      help="Fix the mesh path, relative to the game's base folder")
 def check(ctx: LintContext, options: NoOptions) -> Iterator[Finding]:
     for m, ref in refs(ctx.doc, "mesh"):
         if ref.start in ctx.missing_refs and ref.path.lower().endswith(".md5mesh"):

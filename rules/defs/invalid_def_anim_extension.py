@@ -37,7 +37,8 @@ from rules.context import LintContext
 from rules.defs import refs
 
 
-@rule(code="MD804", name="invalid-def-anim-extension", severity="warning", targets=("def",))
+@rule(code="MD804", name="invalid-def-anim-extension", severity="warning", targets=("def",),
+      help="End the anim path in '.md5anim' (lowercase)")
 def check(ctx: LintContext, options: NoOptions) -> Iterator[Finding]:
     for m, ref in refs(ctx.doc, "anim"):
         if not ref.path.endswith(".md5anim"):

@@ -36,7 +36,8 @@ from rules.context import LintContext
 from rules.defs import refs
 
 
-@rule(code="MD803", name="invalid-def-mesh-extension", severity="warning", targets=("def",))
+@rule(code="MD803", name="invalid-def-mesh-extension", severity="warning", targets=("def",),
+      help="End the mesh path in '.md5mesh' (lowercase)")
 def check(ctx: LintContext, options: NoOptions) -> Iterator[Finding]:
     for m, ref in refs(ctx.doc, "mesh"):
         if not ref.path.endswith(".md5mesh"):

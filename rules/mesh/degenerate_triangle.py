@@ -79,7 +79,8 @@ from rules.base import Finding, NoOptions, rule
 from rules.context import LintContext
 
 
-@rule(code="MD407", name="degenerate-triangle", severity="info", targets=("md5mesh",))
+@rule(code="MD407", name="degenerate-triangle", severity="info", targets=("md5mesh",),
+      help="Remove the triangle (it has no area)")
 def check(ctx: LintContext, options: NoOptions) -> Iterator[Finding]:
     for mesh in meshes(ctx):
         c, readable = tri_corners(ctx, mesh)

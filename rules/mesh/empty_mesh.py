@@ -84,7 +84,8 @@ from rules.base import Finding, NoOptions, rule
 from rules.context import LintContext
 
 
-@rule(code="MD408", name="empty-mesh", severity="info", targets=("md5mesh",))
+@rule(code="MD408", name="empty-mesh", severity="info", targets=("md5mesh",),
+      help="Remove the empty mesh, or export its geometry")
 def check(ctx: LintContext, options: NoOptions) -> Iterator[Finding]:
     for mesh in meshes(ctx):
         nv = mesh.num_verts.int_value if mesh.num_verts is not None else None

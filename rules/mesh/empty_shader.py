@@ -77,7 +77,8 @@ from rules.base import Finding, NoOptions, rule
 from rules.context import LintContext
 
 
-@rule(code="MD410", name="empty-shader", severity="info", targets=("md5mesh",))
+@rule(code="MD410", name="empty-shader", severity="info", targets=("md5mesh",),
+      help="Give the mesh a material name")
 def check(ctx: LintContext, options: NoOptions) -> Iterator[Finding]:
     for mesh in meshes(ctx):
         sh = mesh.shader

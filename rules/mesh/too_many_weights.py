@@ -100,7 +100,8 @@ class Options(BaseModel):
     max_weights: int = Field(default=4, ge=1, description="Most weights per vert the target engines use")
 
 
-@rule(code="MD409", name="too-many-weights", severity="info", targets=("md5mesh",), options=Options)
+@rule(code="MD409", name="too-many-weights", severity="info", targets=("md5mesh",), options=Options,
+      help="Limit each vert to at most 4 weights in the exporter")
 def check(ctx: LintContext, options: Options) -> Iterator[Finding]:
     for mesh in meshes(ctx):
         wr = weight_ranges(ctx, mesh)

@@ -86,7 +86,8 @@ from rules.context import LintContext
 _FIELDS = ("v0", "v1", "v2")
 
 
-@rule(code="MD406", name="tri-index-out-of-range", severity="error", targets=("md5mesh",))
+@rule(code="MD406", name="tri-index-out-of-range", severity="error", targets=("md5mesh",),
+      help="Point the triangle corner at one of the mesh's verts")
 def check(ctx: LintContext, options: NoOptions) -> Iterator[Finding]:
     for mesh in meshes(ctx):
         corners, readable = tri_corners(ctx, mesh)

@@ -82,7 +82,8 @@ from rules.base import Finding, NoOptions, rule
 from rules.context import LintContext
 
 
-@rule(code="MD412", name="unused-vertex", severity="info", targets=("md5mesh",))
+@rule(code="MD412", name="unused-vertex", severity="info", targets=("md5mesh",),
+      help="Remove the unused verts, or use them in a triangle")
 def check(ctx: LintContext, options: NoOptions) -> Iterator[Finding]:
     for mesh in meshes(ctx):
         nv = len(mesh.verts)

@@ -80,7 +80,8 @@ from rules.base import Finding, NoOptions, rule
 from rules.context import LintContext
 
 
-@rule(code="MD411", name="unused-weight", severity="info", targets=("md5mesh",))
+@rule(code="MD411", name="unused-weight", severity="info", targets=("md5mesh",),
+      help="Remove the unused weights (renumbering the verts' weight ranges)")
 def check(ctx: LintContext, options: NoOptions) -> Iterator[Finding]:
     for mesh in meshes(ctx):
         wr = weight_ranges(ctx, mesh)

@@ -79,7 +79,8 @@ from rules.base import Finding, NoOptions, rule
 from rules.context import LintContext
 
 
-@rule(code="MD401", name="vertex-without-weights", severity="error", targets=("md5mesh",))
+@rule(code="MD401", name="vertex-without-weights", severity="error", targets=("md5mesh",),
+      help="Weight the vert to at least one joint")
 def check(ctx: LintContext, options: NoOptions) -> Iterator[Finding]:
     for mesh in meshes(ctx):
         wr = weight_ranges(ctx, mesh)

@@ -78,7 +78,8 @@ from rules.base import Finding, NoOptions, rule
 from rules.context import LintContext
 
 
-@rule(code="MD403", name="weight-joint-out-of-range", severity="error", targets=("md5mesh",))
+@rule(code="MD403", name="weight-joint-out-of-range", severity="error", targets=("md5mesh",),
+      help="Point the weight at one of the joints 0..numJoints-1")
 def check(ctx: LintContext, options: NoOptions) -> Iterator[Finding]:
     nj = ctx.num_joints
     valid = f"valid 0..{nj - 1}" if nj > 0 else "there are no joints"

@@ -82,7 +82,8 @@ from rules.base import Finding, NoOptions, rule
 from rules.context import LintContext
 
 
-@rule(code="MD402", name="weight-range-out-of-bounds", severity="error", targets=("md5mesh",))
+@rule(code="MD402", name="weight-range-out-of-bounds", severity="error", targets=("md5mesh",),
+      help="Fix the vert's start weight and weight count so they name weights of this mesh")
 def check(ctx: LintContext, options: NoOptions) -> Iterator[Finding]:
     for mesh in meshes(ctx):
         wr = weight_ranges(ctx, mesh)

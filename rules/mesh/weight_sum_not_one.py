@@ -88,6 +88,7 @@ import numpy as np
 from pydantic import BaseModel, ConfigDict, Field
 
 from rules._shared.mesh import bias_sums, meshes, weight_ranges
+from rules._shared.tolerance import beyond
 from rules.base import Finding, rule
 from rules.context import LintContext
 
@@ -100,12 +101,13 @@ class Options(BaseModel):
 
 
 @rule(code="MD405", name="weight-sum-not-one", severity="warning", targets=("md5mesh",),
-      options=Options)
+      options=Options,
+      help="Renormalise the vert's weights so their biases sum to 1")
 def check(ctx: LintContext, options: Options) -> Iterator[Finding]:
     for mesh in meshes(ctx):
         sums = bias_sums(ctx, mesh)
         with np.errstate(invalid="ignore"):
-            bad = np.abs(sums - 1.0) > options.tolerance   # NaN (invalid range) compares false
+            bad = beyond(np.abs(sums - 1.0), options.tolerance)   # NaN (invalid range) compares false
         if not bad.any():
             continue
         wr = weight_ranges(ctx, mesh)

@@ -36,7 +36,8 @@ from rules.base import TARGETS, Finding, NoOptions, rule
 from rules.context import LintContext
 
 
-@rule(code="MD902", name="internal-error", severity="error", targets=TARGETS)
+@rule(code="MD902", name="internal-error", severity="error", targets=TARGETS,
+      help="Report this bug to md5lint with the file; the rest of the report is still valid")
 def check(ctx: LintContext, options: NoOptions) -> Iterator[Finding]:
     """Findings are made by rules.engine when another rule raises; nothing to check here."""
     return iter(())

@@ -95,7 +95,8 @@ from rules.context import LintContext
 
 
 @rule(code="MD901", name="unused-suppression", severity="info",
-      targets=("md5mesh", "md5anim", "md5camera"))
+      targets=("md5mesh", "md5anim", "md5camera"),
+      help="Remove the unused suppression (or the unused rule in it)")
 def check(ctx: LintContext, options: NoOptions) -> Iterator[Finding]:
     # Computed by the suppression layer (app/suppressions.py), which sees every other rule's
     # diagnostics; the document alone gives nothing to report.

@@ -33,7 +33,8 @@ from rules.context import LintContext
 from rules.pair import counts, mesh_name, readable
 
 
-@rule(code="MD601", name="anim-joint-count-mismatch", severity="error", targets=("pair",))
+@rule(code="MD601", name="anim-joint-count-mismatch", severity="error", targets=("pair",),
+      help="Export the anim from the same skeleton as the mesh")
 def check(ctx: LintContext, options: NoOptions) -> Iterator[Finding]:
     if ctx.mesh is None or not (readable(ctx.doc) and readable(ctx.mesh)):
         return

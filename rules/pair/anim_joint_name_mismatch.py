@@ -35,7 +35,8 @@ from rules.context import LintContext
 from rules.pair import MAX_JOINT_FINDINGS, joint_lists, mesh_name
 
 
-@rule(code="MD602", name="anim-joint-name-mismatch", severity="error", targets=("pair",))
+@rule(code="MD602", name="anim-joint-name-mismatch", severity="error", targets=("pair",),
+      help="Export the anim from the same skeleton as the mesh (joint names must match exactly, in order)")
 def check(ctx: LintContext, options: NoOptions) -> Iterator[Finding]:
     if ctx.mesh is None:
         return

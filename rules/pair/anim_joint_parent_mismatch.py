@@ -40,7 +40,8 @@ def _label(names, p):
     return f"{p} ({names[p]!r})" if 0 <= p < len(names) else str(p)
 
 
-@rule(code="MD603", name="anim-joint-parent-mismatch", severity="error", targets=("pair",))
+@rule(code="MD603", name="anim-joint-parent-mismatch", severity="error", targets=("pair",),
+      help="Export the anim from the same skeleton as the mesh (same parents, in the same order)")
 def check(ctx: LintContext, options: NoOptions) -> Iterator[Finding]:
     if ctx.mesh is None:
         return

@@ -57,6 +57,7 @@ import numpy as np
 from pydantic import BaseModel, ConfigDict, Field
 
 from rules._shared import skinning
+from rules._shared.tolerance import beyond
 from rules.base import Finding, rule
 from rules.context import LintContext
 from rules.pair import joint_lists, mesh_name
@@ -101,15 +102,16 @@ def excess(ctx: LintContext, tolerance: float, naive: bool = False):
 
 
 @rule(code="MD604", name="bounds-do-not-contain-mesh", severity="warning", targets=("pair",),
-      options=Options)
+      options=Options,
+      help="Recompute the frame's bounds from the skinned mesh (md5lint check --fix does it)")
 def check(ctx: LintContext, options: Options) -> Iterator[Finding]:
     if ctx.mesh is None:
         return
     ex = excess(ctx, options.tolerance)
     if ex is None or not ex.size:
         return
-    with np.errstate(invalid="ignore"):
-        bad = ex > options.tolerance
+    b = ctx.doc.bounds
+    bad = beyond(ex, options.tolerance, b.values[: ex.shape[0]])
     frames = np.flatnonzero(bad.any(axis=1))
     if not frames.size:
         return
@@ -118,7 +120,6 @@ def check(ctx: LintContext, options: Options) -> Iterator[Finding]:
     amount = float(ex[f, k])
     side = skinning.SIDES[k]
     axis = "xyz"[k % 3]
-    b = ctx.doc.bounds
     field = ("min" if k < 3 else "max") + axis
     bound = float(b.values[f, b.FIELDS.index(field)])
     reach = bound - amount if k < 3 else bound + amount

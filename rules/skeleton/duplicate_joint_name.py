@@ -81,7 +81,8 @@ from rules.base import Finding, NoOptions, rule
 from rules.context import LintContext
 
 
-@rule(code="MD305", name="duplicate-joint-name", severity="warning", targets=("md5mesh", "md5anim"))
+@rule(code="MD305", name="duplicate-joint-name", severity="warning", targets=("md5mesh", "md5anim"),
+      help="Rename one of the joints so every name is unique, ignoring case")
 def check(ctx: LintContext, options: NoOptions) -> Iterator[Finding]:
     names, _, block = ctx.skeleton
     if block is None:

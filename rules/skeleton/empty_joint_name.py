@@ -78,7 +78,8 @@ from rules.base import Finding, NoOptions, rule
 from rules.context import LintContext
 
 
-@rule(code="MD307", name="empty-joint-name", severity="info", targets=("md5mesh", "md5anim"))
+@rule(code="MD307", name="empty-joint-name", severity="info", targets=("md5mesh", "md5anim"),
+      help="Give the joint a name")
 def check(ctx: LintContext, options: NoOptions) -> Iterator[Finding]:
     names, _, block = ctx.skeleton
     if block is None:

@@ -95,6 +95,7 @@ import numpy as np
 from pydantic import BaseModel, ConfigDict, Field
 
 from rules._shared.skeleton import ORIENTATION, frame_quat_excess, joint_label, quat_norm2, sentence
+from rules._shared.tolerance import beyond
 from rules.base import Finding, rule
 from rules.context import LintContext
 
@@ -106,7 +107,8 @@ class Options(BaseModel):
 
 
 @rule(code="MD306", name="invalid-quaternion", severity="warning", targets=("md5mesh", "md5anim"),
-      options=Options)
+      options=Options,
+      help="Normalise the orientation (x, y, z of a unit quaternion) before writing it")
 def check(ctx: LintContext, options: Options) -> Iterator[Finding]:
     names, _, _ = ctx.skeleton
     limit = 1.0 + options.tolerance
@@ -116,7 +118,7 @@ def check(ctx: LintContext, options: Options) -> Iterator[Finding]:
         if block is None:
             continue
         n2 = quat_norm2(block)
-        for i in np.flatnonzero(n2 > limit).tolist():
+        for i in np.flatnonzero(beyond(n2, limit)).tolist():
             who = joint_label(names, i)
             yield Finding(sentence(f"{prefix}{who} has x²+y²+z² = {n2[i]:.6g} (> 1 + {options.tolerance:g}); the "
                                    "engine builds a non-unit quaternion from it"),

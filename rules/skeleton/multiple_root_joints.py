@@ -81,15 +81,19 @@ from rules.context import LintContext
 
 
 @rule(code="MD304", name="multiple-root-joints", severity="warning", targets=("md5mesh", "md5anim"),
-      kind_severity={"md5anim": "error"})
+      kind_severity={"md5anim": "error"},
+      help="Give the skeleton a single root: parent every other root joint to a joint of the hierarchy")
 def check(ctx: LintContext, options: NoOptions) -> Iterator[Finding]:
     names, _, block = ctx.skeleton
     roots = root_indices(ctx)
     if block is None or roots.size < 2:
         return
     first = joint_label(names, roots[0])
+    consequence = ("; every anim bound to this mesh will fail to load ('Animations may have only one root "
+                   "joint', or the hierarchy does not match)" if ctx.kind == "md5mesh" else
+                   "; the engine refuses the anim ('Animations may have only one root joint')")
     for i in roots[1:].tolist():
         p = int(block.ints("parent")[i])
         yield Finding(f"{sentence(joint_label(names, i))} is another root (parent {p}); {first} is already the "
-                      "root", start=int(block.offsets[i]), token=block.TOKENS["parent"],
+                      f"root{consequence}", start=int(block.offsets[i]), token=block.TOKENS["parent"],
                       path=block.row_path(i, "parent"))

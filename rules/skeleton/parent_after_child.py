@@ -85,7 +85,8 @@ from rules.base import Finding, NoOptions, rule
 from rules.context import LintContext
 
 
-@rule(code="MD302", name="parent-after-child", severity="error", targets=("md5mesh", "md5anim"))
+@rule(code="MD302", name="parent-after-child", severity="error", targets=("md5mesh", "md5anim"),
+      help="Reorder the joints so that every parent comes before its children")
 def check(ctx: LintContext, options: NoOptions) -> Iterator[Finding]:
     names, _, block = ctx.skeleton
     p, ok = parents(ctx)

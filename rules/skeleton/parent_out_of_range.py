@@ -82,7 +82,8 @@ from rules.base import Finding, NoOptions, rule
 from rules.context import LintContext
 
 
-@rule(code="MD303", name="parent-out-of-range", severity="error", targets=("md5mesh", "md5anim"))
+@rule(code="MD303", name="parent-out-of-range", severity="error", targets=("md5mesh", "md5anim"),
+      help="Set the parent to -1 (the root) or to the index of an earlier joint")
 def check(ctx: LintContext, options: NoOptions) -> Iterator[Finding]:
     names, _, block = ctx.skeleton
     p, ok = parents(ctx)

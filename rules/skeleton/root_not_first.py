@@ -81,7 +81,8 @@ from rules.base import Finding, NoOptions, rule
 from rules.context import LintContext
 
 
-@rule(code="MD301", name="root-not-first", severity="error", targets=("md5mesh", "md5anim"))
+@rule(code="MD301", name="root-not-first", severity="error", targets=("md5mesh", "md5anim"),
+      help="Make joint 0 the root (parent -1) and re-export the skeleton root first")
 def check(ctx: LintContext, options: NoOptions) -> Iterator[Finding]:
     names, _, block = ctx.skeleton
     p, ok = parents(ctx)

@@ -5,6 +5,7 @@ MODULES = (
     "missing_commandline",
     "header_value_out_of_range",
     "invalid_frame_rate",
+    "content_before_version",
     "joint_count_mismatch",
     "mesh_count_mismatch",
     "vert_count_mismatch",

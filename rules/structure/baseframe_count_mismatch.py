@@ -79,7 +79,8 @@ from rules.base import Finding, NoOptions, rule
 from rules.context import LintContext
 
 
-@rule(code="MD208", name="baseframe-count-mismatch", severity="error", targets=("md5anim",))
+@rule(code="MD208", name="baseframe-count-mismatch", severity="error", targets=("md5anim",),
+      help="Give the baseframe one entry per joint")
 def check(ctx: LintContext, options: NoOptions) -> Iterator[Finding]:
     if not body_readable(ctx):
         return

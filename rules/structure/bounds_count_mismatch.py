@@ -78,7 +78,8 @@ from rules.base import Finding, NoOptions, rule
 from rules.context import LintContext
 
 
-@rule(code="MD209", name="bounds-count-mismatch", severity="error", targets=("md5anim",))
+@rule(code="MD209", name="bounds-count-mismatch", severity="error", targets=("md5anim",),
+      help="Give the bounds block one entry per frame")
 def check(ctx: LintContext, options: NoOptions) -> Iterator[Finding]:
     if not body_readable(ctx):
         return

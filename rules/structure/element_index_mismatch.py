@@ -78,7 +78,8 @@ from rules.base import Finding, NoOptions, rule
 from rules.context import LintContext
 
 
-@rule(code="MD206", name="element-index-mismatch", severity="warning", targets=("md5mesh",))
+@rule(code="MD206", name="element-index-mismatch", severity="warning", targets=("md5mesh",),
+      help="Renumber the records 0, 1, 2 ... in file order (other loaders index by this number)")
 def check(ctx: LintContext, options: NoOptions) -> Iterator[Finding]:
     if not body_readable(ctx):
         return

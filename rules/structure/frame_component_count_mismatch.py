@@ -81,7 +81,8 @@ from rules.context import LintContext
 
 
 
-@rule(code="MD212", name="frame-component-count-mismatch", severity="error", targets=("md5anim",))
+@rule(code="MD212", name="frame-component-count-mismatch", severity="error", targets=("md5anim",),
+      help="Give every frame exactly numAnimatedComponents values")
 def check(ctx: LintContext, options: NoOptions) -> Iterator[Finding]:
     d = ctx.doc
     s = d.num_animated_components

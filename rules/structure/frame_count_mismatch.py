@@ -83,7 +83,8 @@ from rules.base import Finding, NoOptions, rule
 from rules.context import LintContext
 
 
-@rule(code="MD210", name="frame-count-mismatch", severity="error", targets=("md5anim",))
+@rule(code="MD210", name="frame-count-mismatch", severity="error", targets=("md5anim",),
+      help="Set numFrames to the number of frame blocks")
 def check(ctx: LintContext, options: NoOptions) -> Iterator[Finding]:
     if not body_readable(ctx):
         return

@@ -89,7 +89,8 @@ from rules.context import LintContext
 
 
 
-@rule(code="MD211", name="frame-number-mismatch", severity="error", targets=("md5anim",))
+@rule(code="MD211", name="frame-number-mismatch", severity="error", targets=("md5anim",),
+      help="Renumber the frames 0, 1, 2 ... in file order")
 def check(ctx: LintContext, options: NoOptions) -> Iterator[Finding]:
     d = ctx.doc
     if d.frames is None or not body_readable(ctx):

@@ -88,7 +88,8 @@ def _at_least(s: Scalar | None, key: str, low: int, why: str, path: str | None =
                       start=s.offset, end=s.end, path=path or key)
 
 
-@rule(code="MD103", name="header-value-out-of-range", severity="error", targets=("md5mesh", "md5anim"))
+@rule(code="MD103", name="header-value-out-of-range", severity="error", targets=("md5mesh", "md5anim"),
+      help="Set the count to the number of records in the file (within the range the engine accepts)")
 def check(ctx: LintContext, options: NoOptions) -> Iterator[Finding]:
     d = ctx.doc
     if not body_readable(ctx):

@@ -79,7 +79,8 @@ from rules.base import Finding, NoOptions, rule
 from rules.context import LintContext
 
 
-@rule(code="MD207", name="hierarchy-count-mismatch", severity="error", targets=("md5anim",))
+@rule(code="MD207", name="hierarchy-count-mismatch", severity="error", targets=("md5anim",),
+      help="Set numJoints to the number of joints in the hierarchy block")
 def check(ctx: LintContext, options: NoOptions) -> Iterator[Finding]:
     if not body_readable(ctx):
         return

@@ -76,7 +76,8 @@ from rules.base import Finding, NoOptions, rule
 from rules.context import LintContext
 
 
-@rule(code="MD104", name="invalid-frame-rate", severity="error", targets=("md5anim",))
+@rule(code="MD104", name="invalid-frame-rate", severity="error", targets=("md5anim",),
+      help="Set frameRate to a positive integer (24 is the usual value)")
 def check(ctx: LintContext, options: NoOptions) -> Iterator[Finding]:
     s = ctx.doc.frame_rate
     n = declared(s)

@@ -77,7 +77,8 @@ from rules.base import Finding, NoOptions, rule
 from rules.context import LintContext
 
 
-@rule(code="MD201", name="joint-count-mismatch", severity="error", targets=("md5mesh",))
+@rule(code="MD201", name="joint-count-mismatch", severity="error", targets=("md5mesh",),
+      help="Set numJoints to the number of joints in the joints block")
 def check(ctx: LintContext, options: NoOptions) -> Iterator[Finding]:
     if not body_readable(ctx):
         return

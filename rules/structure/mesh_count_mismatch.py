@@ -79,7 +79,8 @@ from rules.base import Finding, NoOptions, rule
 from rules.context import LintContext
 
 
-@rule(code="MD202", name="mesh-count-mismatch", severity="error", targets=("md5mesh",))
+@rule(code="MD202", name="mesh-count-mismatch", severity="error", targets=("md5mesh",),
+      help="Set numMeshes to the number of mesh blocks")
 def check(ctx: LintContext, options: NoOptions) -> Iterator[Finding]:
     if not body_readable(ctx):
         return

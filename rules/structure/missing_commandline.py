@@ -74,6 +74,7 @@ from rules.base import Finding, NoOptions, rule
 from rules.context import LintContext
 
 
-@rule(code="MD102", name="missing-commandline", severity="error", targets=READER_TARGETS)
+@rule(code="MD102", name="missing-commandline", severity="error", targets=READER_TARGETS,
+      help="Add 'commandline \"\"' on the line after MD5Version")
 def check(ctx: LintContext, options: NoOptions) -> Iterator[Finding]:
     yield from reader_findings(ctx, "missing-commandline")

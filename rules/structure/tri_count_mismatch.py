@@ -78,7 +78,8 @@ from rules.base import Finding, NoOptions, rule
 from rules.context import LintContext
 
 
-@rule(code="MD204", name="tri-count-mismatch", severity="error", targets=("md5mesh",))
+@rule(code="MD204", name="tri-count-mismatch", severity="error", targets=("md5mesh",),
+      help="Set numtris to the number of tri records of the mesh")
 def check(ctx: LintContext, options: NoOptions) -> Iterator[Finding]:
     if not body_readable(ctx):
         return

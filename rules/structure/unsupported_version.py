@@ -96,7 +96,8 @@ class Options(BaseModel):
                     "channel attributes and key counts (for tools that convert v6 to v10).")
 
 
-@rule(code="MD101", name="unsupported-version", severity="error", targets=READER_TARGETS, options=Options)
+@rule(code="MD101", name="unsupported-version", severity="error", targets=READER_TARGETS, options=Options,
+      help="Re-export the model as MD5Version 10 (Doom 3 loads no other version)")
 def check(ctx: LintContext, options: Options) -> Iterator[Finding]:
     yield from reader_findings(ctx, "unsupported-version")
     if options.check_structure:

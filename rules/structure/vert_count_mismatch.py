@@ -78,7 +78,8 @@ from rules.base import Finding, NoOptions, rule
 from rules.context import LintContext
 
 
-@rule(code="MD203", name="vert-count-mismatch", severity="error", targets=("md5mesh",))
+@rule(code="MD203", name="vert-count-mismatch", severity="error", targets=("md5mesh",),
+      help="Set numverts to the number of vert records of the mesh")
 def check(ctx: LintContext, options: NoOptions) -> Iterator[Finding]:
     if not body_readable(ctx):
         return

@@ -76,6 +76,7 @@ from rules.base import Finding, NoOptions, rule
 from rules.context import LintContext
 
 
-@rule(code="MD007", name="invalid-character", severity="error", targets=READER_TARGETS)
+@rule(code="MD007", name="invalid-character", severity="error", targets=READER_TARGETS,
+      help="Delete the byte, or move it inside a quoted string or a comment")
 def check(ctx: LintContext, options: NoOptions) -> Iterator[Finding]:
     yield from reader_findings(ctx, "invalid-character")

@@ -79,6 +79,7 @@ from rules.base import Finding, NoOptions, rule
 from rules.context import LintContext
 
 
-@rule(code="MD005", name="invalid-number", severity="error", targets=READER_TARGETS)
+@rule(code="MD005", name="invalid-number", severity="error", targets=READER_TARGETS,
+      help="Write a plain finite decimal number (a '.' for the fraction, a lowercase 'e' for an exponent, no '+' sign)")
 def check(ctx: LintContext, options: NoOptions) -> Iterator[Finding]:
     yield from reader_findings(ctx, "invalid-number")

@@ -75,6 +75,7 @@ from rules.base import Finding, NoOptions, rule
 from rules.context import LintContext
 
 
-@rule(code="MD010", name="leading-zero-number", severity="warning", targets=READER_TARGETS)
+@rule(code="MD010", name="leading-zero-number", severity="warning", targets=READER_TARGETS,
+      help="Drop the leading zero (the engine reads '010' as 8)")
 def check(ctx: LintContext, options: NoOptions) -> Iterator[Finding]:
     yield from reader_findings(ctx, "leading-zero-number")

@@ -77,6 +77,7 @@ from rules.base import Finding, NoOptions, rule
 from rules.context import LintContext
 
 
-@rule(code="MD008", name="nested-comment", severity="warning", targets=READER_TARGETS)
+@rule(code="MD008", name="nested-comment", severity="warning", targets=READER_TARGETS,
+      help="Remove the inner '/*' (block comments do not nest)")
 def check(ctx: LintContext, options: NoOptions) -> Iterator[Finding]:
     yield from reader_findings(ctx, "nested-comment")

@@ -76,6 +76,7 @@ from rules.base import Finding, NoOptions, rule
 from rules.context import LintContext
 
 
-@rule(code="MD009", name="non-ascii-character", severity="info", targets=READER_TARGETS)
+@rule(code="MD009", name="non-ascii-character", severity="info", targets=READER_TARGETS,
+      help="Remove the byte or move it inside a quoted string or a comment (save the file as ASCII without a BOM)")
 def check(ctx: LintContext, options: NoOptions) -> Iterator[Finding]:
     yield from reader_findings(ctx, "non-ascii-character")

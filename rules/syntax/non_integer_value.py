@@ -102,7 +102,8 @@ def _fmt(v: float) -> str:
     return repr(float(v))
 
 
-@rule(code="MD006", name="non-integer-value", severity="warning", targets=("md5mesh", "md5anim", "md5camera"))
+@rule(code="MD006", name="non-integer-value", severity="warning", targets=("md5mesh", "md5anim", "md5camera"),
+      help="Write the integer the engine will use (it truncates the fraction)")
 def check(ctx: LintContext, options: NoOptions) -> Iterator[Finding]:
     doc = ctx.doc
     bad_numbers = _invalid_number_starts(ctx)   # negative non-integers: already load errors

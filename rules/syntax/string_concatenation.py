@@ -76,6 +76,7 @@ from rules.base import Finding, NoOptions, rule
 from rules.context import LintContext
 
 
-@rule(code="MD011", name="string-concatenation", severity="info", targets=READER_TARGETS)
+@rule(code="MD011", name="string-concatenation", severity="info", targets=READER_TARGETS,
+      help="Write the name as one quoted string")
 def check(ctx: LintContext, options: NoOptions) -> Iterator[Finding]:
     yield from reader_findings(ctx, "string-concatenation")

@@ -77,6 +77,7 @@ from rules.base import Finding, NoOptions, rule
 from rules.context import LintContext
 
 
-@rule(code="MD012", name="trailing-content", severity="info", targets=READER_TARGETS)
+@rule(code="MD012", name="trailing-content", severity="info", targets=READER_TARGETS,
+      help="Delete the content after the last block, or turn it into a comment")
 def check(ctx: LintContext, options: NoOptions) -> Iterator[Finding]:
     yield from reader_findings(ctx, "trailing-content")

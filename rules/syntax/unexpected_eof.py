@@ -75,6 +75,7 @@ from rules.base import Finding, NoOptions, rule
 from rules.context import LintContext
 
 
-@rule(code="MD002", name="unexpected-eof", severity="error", targets=READER_TARGETS)
+@rule(code="MD002", name="unexpected-eof", severity="error", targets=READER_TARGETS,
+      help="Re-export the file, or restore the missing end of the block")
 def check(ctx: LintContext, options: NoOptions) -> Iterator[Finding]:
     yield from reader_findings(ctx, "unexpected-eof")

@@ -79,6 +79,7 @@ from rules.base import Finding, NoOptions, rule
 from rules.context import LintContext
 
 
-@rule(code="MD001", name="unexpected-token", severity="error", targets=READER_TARGETS)
+@rule(code="MD001", name="unexpected-token", severity="error", targets=READER_TARGETS,
+      help="Remove or fix the token; the engine reads the records in a fixed order (see the rule's docs for the grammar)")
 def check(ctx: LintContext, options: NoOptions) -> Iterator[Finding]:
     yield from reader_findings(ctx, "unexpected-token")

@@ -78,6 +78,7 @@ from rules.base import Finding, NoOptions, rule
 from rules.context import LintContext
 
 
-@rule(code="MD004", name="unterminated-comment", severity="error", targets=READER_TARGETS)
+@rule(code="MD004", name="unterminated-comment", severity="error", targets=READER_TARGETS,
+      help="Close the comment with '*/' (or turn it into '//' line comments)")
 def check(ctx: LintContext, options: NoOptions) -> Iterator[Finding]:
     yield from reader_findings(ctx, "unterminated-comment")

@@ -74,6 +74,7 @@ from rules.base import Finding, NoOptions, rule
 from rules.context import LintContext
 
 
-@rule(code="MD003", name="unterminated-string", severity="error", targets=READER_TARGETS)
+@rule(code="MD003", name="unterminated-string", severity="error", targets=READER_TARGETS,
+      help="Close the string with a '\"' on the same line")
 def check(ctx: LintContext, options: NoOptions) -> Iterator[Finding]:
     yield from reader_findings(ctx, "unterminated-string")
