@@ -1,9 +1,12 @@
 """The FastAPI application: ``uvicorn app.main:app`` (what ``md5lint serve`` runs).
 
-Middleware, outermost first: CORS (when origins are configured) -> upload limit (413 while the
-body streams) -> FastAPI. Errors are RFC 9457 problem documents (app.api.problems). Validation
-runs in a bounded pool (app.api.pool) started by the lifespan. The web page and every asset it
-uses (including Swagger UI for /docs) are served from app/static: no CDN.
+Middleware, outermost first: CORS (when origins are configured) -> request limits (414 for a
+huge query, 413 while the body streams, 408 for a body idle too long: app.api.limits) -> FastAPI.
+Errors are RFC 9457 problem documents (app.api.problems). ``POST /validate`` takes an admission
+slot before reading its body (app.api.admission), keeps the body within a memory budget and
+spools the rest to a private folder (app.api.bodies), and runs its job in a pool of worker
+processes with per-job budgets (app.api.pool), all set up here and started by the lifespan. The
+web page and every asset it uses (including Swagger UI for /docs) are served from app/static: no CDN.
 """
 from __future__ import annotations
 
@@ -18,9 +21,11 @@ from fastapi.staticfiles import StaticFiles
 
 from app import __version__
 from app.api import problems
+from app.api.admission import Admission
+from app.api.bodies import BodyMemory, SpoolFolder
 from app.api.cache import ReportCache
 from app.api.limits import UploadLimitMiddleware
-from app.api.pool import ValidationPool
+from app.api.pool import Budget, ValidationPool
 from app.api.routes import api, probes
 from app.settings import Settings, get_settings
 
@@ -49,17 +54,24 @@ def create_app(settings: Settings | None = None) -> FastAPI:
 
     @asynccontextmanager
     async def lifespan(app: FastAPI):
-        await app.state.pool.start()
+        app.state.spool_folder.open()
         try:
-            yield
+            await app.state.pool.start()
+            try:
+                yield
+            finally:
+                await app.state.pool.stop()
         finally:
-            await app.state.pool.stop()
+            app.state.spool_folder.close()
 
     app = FastAPI(title="md5lint", version=__version__, description=DESCRIPTION,
                   lifespan=lifespan, docs_url=None, redoc_url=None)
     app.state.settings = settings
     app.state.pool = ValidationPool(settings.executor, settings.max_concurrent_validations,
-                                    settings.queue_size)
+                                    settings.queue_size, budget=Budget.from_settings(settings))
+    app.state.admission = Admission(settings.max_concurrent_validations + settings.queue_size)
+    app.state.body_memory = BodyMemory(settings.body_memory_bytes)
+    app.state.spool_folder = SpoolFolder(settings.spool_dir)
     app.state.cache = ReportCache(settings.report_cache_bytes, settings.report_cache_ttl_seconds)
     if explicit:
         app.dependency_overrides[get_settings] = lambda: settings
@@ -80,7 +92,8 @@ def create_app(settings: Settings | None = None) -> FastAPI:
                                    swagger_css_url="/static/swagger-ui.css",
                                    swagger_favicon_url="/static/favicon.svg")
 
-    app.add_middleware(UploadLimitMiddleware, max_bytes=settings.max_upload_bytes)
+    app.add_middleware(UploadLimitMiddleware, max_bytes=settings.max_upload_bytes,
+                       idle_timeout=settings.body_idle_timeout_seconds)
     if settings.cors_origins:
         app.add_middleware(CORSMiddleware, allow_origins=settings.cors_origins,
                            allow_methods=["GET", "POST", "OPTIONS"],

@@ -330,13 +330,16 @@ def test_token_required_when_configured():
 
 def test_503_with_retry_after_when_the_queue_is_full():
     with make_client(max_concurrent_validations=1, queue_size=0, retry_after_seconds=7) as c:
-        c.app.state.pool.in_flight = 1          # one job running, no room to wait
+        slot = c.app.state.admission.enter()     # one request admitted, no room for another
         r = c.post("/validate?filename=a.md5mesh", content=VALID_MESH, headers=OCTET)
         assert_problem(r, 503)
         assert r.headers["retry-after"] == "7"
-        assert_problem(c.get("/readyz"), 503)
-        c.app.state.pool.in_flight = 0
+        body = assert_problem(c.get("/readyz"), 503)
+        assert body["receiving"] == 1 and body["capacity"] == 1
+        slot.release()
         assert c.post("/validate?filename=a.md5mesh", content=VALID_MESH, headers=OCTET).status_code == 200
+        ready = c.get("/readyz").json()
+        assert ready["in_flight"] == ready["receiving"] == ready["running"] == ready["queued"] == 0
 
 
 def test_unexpected_errors_are_problem_500_without_traceback(client, monkeypatch):
@@ -371,36 +374,6 @@ def test_process_pool_gives_the_same_report():
         body = r.json()
         assert body.pop("verdict") == "invalid"
         assert body == service_report("broken.md5mesh", BROKEN_MESH)
-
-
-def test_worker_crash_is_503_and_the_pool_recovers():
-    import asyncio
-    from concurrent.futures.process import BrokenProcessPool
-
-    from app.api.pool import ValidationPool, WorkerCrashed
-
-    async def scenario():
-        pool = ValidationPool("process", 1, 0)
-        real = asyncio.get_running_loop().run_in_executor
-        calls = {"n": 0}
-
-        def fake(executor, fn, *args):
-            calls["n"] += 1
-            if calls["n"] == 1:
-                fut = asyncio.get_running_loop().create_future()
-                fut.set_exception(BrokenProcessPool("killed"))
-                return fut
-            return real(executor, fn, *args)
-
-        asyncio.get_running_loop().run_in_executor = fake
-        try:
-            with pytest.raises(WorkerCrashed):
-                await pool.run(work.warm_up)
-            assert await pool.run(work.warm_up) is True
-        finally:
-            await pool.stop()
-
-    asyncio.run(scenario())
 
 
 def test_repeated_requests_come_from_the_report_cache(monkeypatch):

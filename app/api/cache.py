@@ -14,16 +14,31 @@ import time
 from collections import OrderedDict
 
 from app import __version__
+from app.api.work import OnDisk
+
+READ_CHUNK = 1024 * 1024
 
 
-def cache_key(files: list[tuple[str, bytes, str | None]], config: dict, mesh: str | None,
+def cache_key(files: list[tuple[str, "bytes | OnDisk", str | None]], config: dict, mesh: str | None,
               fail_on: str) -> bytes:
+    """The key of a request's report. It reads spooled files (``OnDisk``): call it from a thread
+    when there are any, or when the bytes in memory are large (hashlib releases the GIL)."""
     h = hashlib.sha256()
     h.update(json.dumps([__version__, config, mesh, fail_on], sort_keys=True, default=list).encode())
     for name, data, kind in files:
         h.update(json.dumps([name, kind, len(data)]).encode())
-        h.update(hashlib.sha256(data).digest())
+        h.update(_digest(data))
     return h.digest()
+
+
+def _digest(data: "bytes | OnDisk") -> bytes:
+    if not isinstance(data, OnDisk):
+        return hashlib.sha256(data).digest()
+    d = hashlib.sha256()
+    with open(data.path, "rb") as f:
+        while chunk := f.read(READ_CHUNK):
+            d.update(chunk)
+    return d.digest()
 
 
 class ReportCache:

@@ -1,12 +1,20 @@
-"""ASGI middleware that caps the request body size while it streams in.
+"""ASGI middleware that bounds a request before the app sees it: its URL, its body size while it
+streams in, and how long its body may stay silent.
 
-uvicorn has no body-size option and Starlette's multipart parser does not bound file parts, so
-this middleware sits in front of the app:
+uvicorn has no body-size or body-timeout option and Starlette's multipart parser does not bound
+file parts, so this middleware sits in front of the app:
 
+* a query string longer than ``max_query_bytes`` is answered with 414 at once (parsing it, and the
+  selector lists in it, is work the event loop would do in proportion to its size);
 * a ``Content-Length`` above the limit is answered with 413 at once, before any body is read;
 * otherwise every ``http.request`` message is counted as it is received (this also covers chunked
   bodies that have no ``Content-Length``). Once the count passes the limit the app's next
-  ``receive()`` raises, and whatever the app would have answered is replaced by a 413.
+  ``receive()`` raises, and whatever the app would have answered is replaced by a 413;
+* while the body is incomplete, each ``receive()`` waits at most ``idle_timeout`` seconds for the
+  next part of it. When the client sends nothing for that long the app's ``receive()`` raises,
+  the answer is a 408 and the connection is closed (the request's admission slot, memory and
+  temporary files are freed as the app unwinds). Once the body is complete ``receive()`` waits
+  without a limit: the route waits on it for the client to disconnect.
 
 The body is never buffered here: the app reads it chunk by chunk, and it can hold at most
 ``limit`` bytes of it.
@@ -15,33 +23,38 @@ from __future__ import annotations
 
 import json
 
+import anyio
 from starlette.types import ASGIApp, Message, Receive, Scope, Send
 
-from app.api.problems import PROBLEM_TYPE, problem_body
+from app.api.problems import PROBLEM_TYPE, BodyAborted, problem_body
+
+MAX_QUERY_BYTES = 32 * 1024
 
 
-class BodyTooLarge(Exception):
+class BodyTooLarge(BodyAborted):
     """Raised inside the app by ``receive()`` when the body passes the limit."""
 
 
+class BodyIdle(BodyAborted):
+    """Raised inside the app by ``receive()`` when the body stayed silent for the idle timeout."""
+
+
 class UploadLimitMiddleware:
-    def __init__(self, app: ASGIApp, max_bytes: int):
+    def __init__(self, app: ASGIApp, max_bytes: int, idle_timeout: float | None = None,
+                 max_query_bytes: int = MAX_QUERY_BYTES):
         self.app = app
         self.max_bytes = max_bytes
-
-    async def _reject(self, scope: Scope, send: Send) -> None:
-        body = json.dumps(problem_body(
-            413, f"The request body is larger than the limit of {self.max_bytes} bytes.",
-            instance=scope.get("path"), limit=self.max_bytes)).encode()
-        await send({"type": "http.response.start", "status": 413,
-                    "headers": [(b"content-type", PROBLEM_TYPE.encode()),
-                                (b"content-length", str(len(body)).encode()),
-                                (b"connection", b"close")]})
-        await send({"type": "http.response.body", "body": body})
+        self.idle_timeout = idle_timeout or None
+        self.max_query_bytes = max_query_bytes
 
     async def __call__(self, scope: Scope, receive: Receive, send: Send) -> None:
         if scope["type"] != "http":
             await self.app(scope, receive, send)
+            return
+        if len(scope.get("query_string", b"")) > self.max_query_bytes:
+            await _send_problem(scope, send, 414, f"The query string is longer than the limit of "
+                                                  f"{self.max_query_bytes} bytes.",
+                                limit=self.max_query_bytes)
             return
         for name, value in scope.get("headers", ()):
             if name == b"content-length":
@@ -50,31 +63,42 @@ class UploadLimitMiddleware:
                 except ValueError:
                     declared = -1
                 if declared < 0:
-                    await _send_bad_length(scope, send)
+                    await _send_problem(scope, send, 400, "The Content-Length header is not a valid number.")
                     return
                 if declared > self.max_bytes:
-                    await self._reject(scope, send)
+                    await self._too_large(scope, send)
                     return
 
         received = 0
-        exceeded = False
+        failure: BodyAborted | None = None
+        complete = False
         started = False
+        idle = self.idle_timeout
 
         async def limited_receive() -> Message:
-            nonlocal received, exceeded
-            if exceeded:
-                raise BodyTooLarge()
-            message = await receive()
+            nonlocal received, failure, complete
+            if failure is not None:
+                raise failure
+            if complete or idle is None:
+                message = await receive()
+            else:
+                with anyio.move_on_after(idle) as scope_:
+                    message = await receive()
+                if scope_.cancelled_caught:
+                    failure = BodyIdle()
+                    raise failure
             if message["type"] == "http.request":
                 received += len(message.get("body", b""))
+                if not message.get("more_body", False):
+                    complete = True
                 if received > self.max_bytes:
-                    exceeded = True
-                    raise BodyTooLarge()
+                    failure = BodyTooLarge()
+                    raise failure
             return message
 
         async def guarded_send(message: Message) -> None:
             nonlocal started
-            if exceeded:
+            if failure is not None:
                 # the app answered something after its receive() failed: swallow it
                 return
             if message["type"] == "http.response.start":
@@ -83,19 +107,28 @@ class UploadLimitMiddleware:
 
         try:
             await self.app(scope, limited_receive, guarded_send)
-        except BodyTooLarge:
-            pass
-        except Exception:
-            if not exceeded:
+        except BodyAborted:
+            if failure is None:
                 raise
-        if exceeded and not started:
-            await self._reject(scope, send)
+        except Exception:
+            if failure is None:
+                raise
+        if failure is not None and not started:
+            if isinstance(failure, BodyTooLarge):
+                await self._too_large(scope, send)
+            else:
+                await _send_problem(scope, send, 408, f"The request body sent nothing for "
+                                                      f"{idle:g} s; the connection is closed.",
+                                    idle_timeout=idle)
+
+    async def _too_large(self, scope: Scope, send: Send) -> None:
+        await _send_problem(scope, send, 413, f"The request body is larger than the limit of "
+                                              f"{self.max_bytes} bytes.", limit=self.max_bytes)
 
 
-async def _send_bad_length(scope: Scope, send: Send) -> None:
-    body = json.dumps(problem_body(400, "The Content-Length header is not a valid number.",
-                                   instance=scope.get("path"))).encode()
-    await send({"type": "http.response.start", "status": 400,
+async def _send_problem(scope: Scope, send: Send, status: int, detail: str, **extra) -> None:
+    body = json.dumps(problem_body(status, detail, instance=scope.get("path"), **extra)).encode()
+    await send({"type": "http.response.start", "status": status,
                 "headers": [(b"content-type", PROBLEM_TYPE.encode()),
                             (b"content-length", str(len(body)).encode()),
                             (b"connection", b"close")]})

@@ -43,8 +43,13 @@ class Health(BaseModel):
 class Ready(BaseModel):
     status: str
     executor: str
-    running_and_queued: int
-    capacity: int
+    running: int = Field(description="validations running in the pool")
+    queued: int = Field(description="validations waiting for a worker")
+    receiving: int = Field(description="requests whose body is being received")
+    in_flight: int = Field(description="admission slots taken (receiving, queued, running, or "
+                                       "between those steps)")
+    capacity: int = Field(description="admission slots (MAX_CONCURRENT_VALIDATIONS + QUEUE_SIZE)")
+    running_and_queued: int = Field(description="running + queued")
 
 
 class VersionInfo(BaseModel):

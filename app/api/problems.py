@@ -26,12 +26,20 @@ TYPES: dict[int, str] = {
     401: "/problems/unauthorized",
     404: "/problems/not-found",
     405: "/problems/method-not-allowed",
+    408: "/problems/request-timeout",
     413: "/problems/payload-too-large",
+    414: "/problems/uri-too-long",
     415: "/problems/unsupported-media-type",
     422: "/problems/invalid-parameters",
     500: "/problems/internal-error",
     503: "/problems/unavailable",
 }
+BUDGET_EXCEEDED = "/problems/budget-exceeded"     # 422: a validation went over a budget
+
+
+class BodyAborted(Exception):
+    """Raised by the body-limit middleware's ``receive()`` inside the app (app/api/limits.py);
+    the middleware answers (413 or 408), not the app."""
 
 
 class ProblemDoc(BaseModel):
@@ -111,6 +119,8 @@ async def _validation_handler(request: Request, exc: RequestValidationError) -> 
 
 
 async def _unexpected_handler(request: Request, exc: Exception) -> JSONResponse:
+    if isinstance(exc, BodyAborted):      # not an error of ours; the middleware answers it
+        return problem_response(400, instance=request.url.path)
     log.exception("unhandled error on %s %s", request.method, request.url.path)
     return problem_response(500, "The server could not process this request.",
                             instance=request.url.path)

@@ -1,4 +1,8 @@
-"""Reading uploads: the request body (multipart or raw) into (name, bytes, forced kind) files.
+"""Reading uploads: the request body (multipart or raw) into (name, data, forced kind) files.
+
+The data of each file is written into a spool of the request's :class:`~app.api.bodies.RequestBodies`
+as it arrives: small files stay ``bytes`` in memory, larger ones become temporary files the worker
+reads (:class:`~app.api.work.OnDisk`); see app/api/bodies.py for the bounds.
 
 Client file names are display labels only, never paths.
 """
@@ -7,14 +11,19 @@ from __future__ import annotations
 import re
 import unicodedata
 
-from starlette.datastructures import UploadFile
+from starlette.formparsers import MultiPartException
 from starlette.requests import ClientDisconnect, Request
 
+from app.api.bodies import RequestBodies, SpoolingMultiPartParser, _SpoolUpload
 from app.api.problems import Problem
+from app.api.work import OnDisk
 
 RAW_TYPES = ("application/octet-stream", "text/plain")
-MAX_FORM_FIELD = 64 * 1024
+MAX_FORM_FIELD = 4 * 1024        # a text field (only `mesh` is used: a file name)
+MAX_FIELDS = 16
 MAX_FILES = 256
+
+File = tuple[str, "bytes | OnDisk", "str | None"]
 
 MAX_NAME = 200
 _BAD = re.compile(r"[\x00-\x1f\x7f]")
@@ -72,39 +81,47 @@ def check_media_type(request: Request) -> str:
     return media
 
 
-async def _read_raw(request: Request) -> bytes:
-    buf = bytearray()
+async def _read_raw(request: Request, bodies: RequestBodies) -> "bytes | OnDisk":
+    spool = bodies.spool()
     async for chunk in request.stream():
-        buf += chunk
-    return bytes(buf)
+        await spool.write(chunk)
+    await spool.complete()
+    return spool.content()
 
 
-async def _read_multipart(request: Request) -> tuple[list[tuple[str, bytes, str | None]], str | None]:
-    files: list[tuple[str, bytes, str | None]] = []
+async def _read_multipart(request: Request, bodies: RequestBodies) -> tuple[list[File], str | None]:
+    files: list[File] = []
     mesh: str | None = None
-    async with request.form(max_files=MAX_FILES, max_fields=64, max_part_size=MAX_FORM_FIELD) as form:
-        for key, value in form.multi_items():
-            if key == "file":
-                if not isinstance(value, UploadFile):
-                    raise Problem(400, "A `file` part must be a file upload (a part with a filename).")
-                files.append((sanitise_name(value.filename), await value.read(), None))
-            elif key == "mesh" and isinstance(value, str) and value.strip():
-                mesh = value
+    parser = SpoolingMultiPartParser(request.headers, request.stream(), bodies, max_files=MAX_FILES,
+                                     max_fields=MAX_FIELDS, max_part_size=MAX_FORM_FIELD)
+    try:
+        form = await parser.parse()
+    except MultiPartException as e:
+        raise Problem(400, e.message) from None
+    for key, value in form.multi_items():
+        if key == "file":
+            if not isinstance(value, _SpoolUpload):
+                raise Problem(400, "A `file` part must be a file upload (a part with a filename).")
+            await value.spool.complete()
+            files.append((sanitise_name(value.filename), value.spool.content(), None))
+        elif key == "mesh" and isinstance(value, str) and value.strip():
+            mesh = value
     return files, mesh
 
 
-async def read_files(request: Request, media: str, *, filename: str | None, kind: str | None,
-                     mesh: str | None) -> tuple[list[tuple[str, bytes, str | None]], str | None]:
-    """(files, mesh) of the request: multipart ``file`` parts (and a ``mesh`` field), or the raw body."""
+async def read_files(request: Request, media: str, bodies: RequestBodies, *, filename: str | None,
+                     kind: str | None, mesh: str | None) -> tuple[list[File], str | None]:
+    """(files, mesh) of the request: multipart ``file`` parts (and a ``mesh`` field), or the raw
+    body. Their data lives in ``bodies`` (the caller closes it when the request ends)."""
     try:
         if media == "multipart/form-data":
-            files, form_mesh = await _read_multipart(request)
+            files, form_mesh = await _read_multipart(request, bodies)
             mesh = form_mesh or mesh
             if not files:
                 raise Problem(400, "No file: the form has no `file` part.")
         else:
-            data = await _read_raw(request)
-            if not data and filename is None and kind is None:
+            data = await _read_raw(request, bodies)
+            if not len(data) and filename is None and kind is None:
                 raise Problem(400, "No file: the request body is empty.")
             files = [(sanitise_name(filename, default="-"), data, KIND_ALIASES[kind] if kind else None)]
     except ClientDisconnect:
