@@ -27,6 +27,7 @@ from app.api.cache import ReportCache
 from app.api.limits import UploadLimitMiddleware
 from app.api.pool import Budget, ValidationPool
 from app.api.routes import api, probes
+from app.api.viewer import viewer
 from app.settings import Settings, get_settings
 
 STATIC = Path(__file__).resolve().parent / "static"
@@ -79,6 +80,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     problems.install(app)
     app.include_router(probes)
     app.include_router(api)
+    app.include_router(viewer)
     app.mount("/static", StaticFiles(directory=STATIC), name="static")
 
     @app.get("/", include_in_schema=False)
