@@ -112,6 +112,8 @@ def run_rules(ctx: LintContext, rc: ResolvedConfig, target: str, omitted: Counte
                     omitted[level] += 1
                     continue
                 found.append(diagnostic(r, f, doc.source, level))
+        except MemoryError:     # the process's memory ran out: not a bug of this check (the caller decides)
+            raise
         except Exception as e:  # noqa: BLE001 - a bug in one check must not lose the report
             found = [internal_error(r.name, e, rc, doc.source)]
         out.extend(found)

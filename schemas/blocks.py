@@ -47,6 +47,7 @@ class Layout:
             for i, w in enumerate(words))
         self.fields: tuple[str, ...] = tuple(w for w, g in zip(words, self.grammar) if g == NUM)
         self.ints = ints
+        self.int_positions: tuple[int, ...] = tuple(i for i, f in enumerate(self.fields) if f in ints)
         self.tokens: dict[str, int] = {w: i for i, (w, g) in enumerate(zip(words, self.grammar))
                                        if g in (NUM, NAME)}
         self.named = NAME in self.grammar

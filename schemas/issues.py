@@ -16,6 +16,8 @@ class R:
     LEADING_ZERO_NUMBER = "leading-zero-number"
     STRING_CONCATENATION = "string-concatenation"
     TRAILING_CONTENT = "trailing-content"
+    LFS_POINTER = "lfs-pointer"
+    INTEGER_OVERFLOW = "integer-overflow"
 
 
 READER_RULES: tuple[str, ...] = tuple(v for k, v in vars(R).items() if k.isupper())

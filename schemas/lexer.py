@@ -49,6 +49,7 @@ class Tok:
     __slots__ = ("kind", "start", "end", "text", "value", "is_float", "bad")
 
     def __init__(self, kind, start, end, text, value=None, is_float=False, bad=None):
+        # bad: the rule the lexer reported for this number token (None when it is fine)
         self.kind = kind
         self.start = start
         self.end = end
@@ -61,23 +62,62 @@ class Tok:
         return f"Tok({self.kind},{self.text!r}@{self.start})"
 
 
+FLT_MAX = 3.4028234663852886e38     # the engine reads floats into 32-bit floats (ParseFloat)
+_MOD = 1 << 32
+
+
+def engine_int(v: int) -> int:
+    """An integer token as ``ParseInt`` returns it: idToken accumulates the digits in an unsigned
+    long and ``GetIntValue`` casts it to a 32-bit int, so only the low 32 bits count, signed."""
+    v %= _MOD
+    return v - _MOD if v >= 1 << 31 else v
+
+
+def _mod32(digits: str, base: int) -> int:
+    """``int(digits, base) mod 2**32`` in linear time, for any number of digits."""
+    if base in (2, 8, 16):      # the low 32 bits are the last few digits
+        keep = {2: 32, 8: 11, 16: 8}[base]
+        return int(digits[-keep:], base) % _MOD if digits else 0
+    v = 0
+    for i in range(0, len(digits), 18):
+        chunk = digits[i:i + 18]
+        v = (v * 10 ** len(chunk) + int(chunk)) % _MOD
+    return v
+
+
+def _integer(core: str, base: int, skip: int):
+    """(value as the engine reads it, overflow message or None) of an integer token."""
+    digits = core[skip:]
+    if not digits:
+        return 0, None
+    exact = int(digits, base) if len(digits) < 200 else None
+    if exact is not None and exact < 1 << 31:
+        return exact, None
+    v = engine_int(_mod32(digits, base))
+    shown = core if len(core) <= 40 else core[:37] + "..."
+    return v, f"integer {shown} does not fit in 32 bits: the engine keeps the low 32 bits and reads {v}"
+
+
 def _number(text: str):
-    """(value, is_float, bad-reason) for a number token as the engine reads it."""
-    if text[:2] in ("0x", "0X"):
-        core = text.rstrip("lLuU")
-        return (int(core[2:], 16) if len(core) > 2 else 0), False, None
-    core = text.rstrip("fFlLuU")
+    """(value, is_float, rule, message) for a number token as the engine reads it; ``rule`` names
+    what is wrong with it (None when nothing is)."""
+    core = text.rstrip("fFlLuU") if text[:2] not in ("0x", "0X") else text.rstrip("lLuU")
     low = core.lower()
-    if low.startswith("0x"):
-        return (int(core[2:], 16) if len(core) > 2 else 0), False, None
-    if low.startswith("0b"):
-        return (int(core[2:], 2) if len(core) > 2 else 0), False, None
+    if low.startswith("0x") or low.startswith("0b"):
+        v, over = _integer(core, 16 if low[1] == "x" else 2, 2)
+        return v, False, (R.INTEGER_OVERFLOW if over else None), over
     if len(core) > 1 and core[0] == "0" and core.isdigit():
         if set(core) <= set("01234567"):
-            return int(core, 8), False, f"'{text}' is read as the octal number {int(core, 8)}"
-        return int(core[0]), False, f"'{text}' is not a valid octal number; the engine splits it"
-    is_float = ("." in core) or ("e" in core)
-    return (float(core) if is_float else int(core)), is_float, None
+            v, over = _integer(core, 8, 1)
+            return v, False, R.LEADING_ZERO_NUMBER, f"'{text}' is read as the octal number {v}"
+        return int(core[0]), False, R.LEADING_ZERO_NUMBER, f"'{text}' is not a valid octal number; the engine splits it"
+    if "." in core or "e" in core:
+        v = float(core)
+        if not math.isfinite(v) or abs(v) > FLT_MAX:
+            return float("nan"), True, R.INVALID_NUMBER, f"invalid number '{text}': out of the range of a float"
+        return v, True, None, None
+    v, over = _integer(core, 10, 0)
+    return v, False, (R.INTEGER_OVERFLOW if over else None), over
 
 
 class Lexer:
@@ -172,21 +212,13 @@ class Lexer:
 
     def _number_token(self, m, pos: int, text: str) -> Tok:
         if m.group("bad"):
-            value, is_float, bad = float("nan"), True, self._bad_reason(m.group("bad"), text)
+            value, is_float = float("nan"), True
+            rule, msg = R.INVALID_NUMBER, f"invalid number '{text}': {self._bad_reason(m.group('bad'), text)}"
         else:
-            try:
-                value, is_float, bad = _number(text)
-                if is_float and not math.isfinite(value):
-                    bad = "out of the range of a float"
-            except (ValueError, OverflowError):
-                value, is_float, bad = float("nan"), True, "too many digits"
-            if bad and not bad.startswith("'"):
-                value = float("nan")
-        if bad and not bad.startswith("'"):
-            self.issue(R.INVALID_NUMBER, f"invalid number '{text}': {bad}", pos, m.end())
-        elif bad:
-            self.issue(R.LEADING_ZERO_NUMBER, bad, pos, m.end())
-        return Tok(NUM, pos, m.end(), text, value, is_float, bad)
+            value, is_float, rule, msg = _number(text)
+        if rule is not None:
+            self.issue(rule, msg, pos, m.end())
+        return Tok(NUM, pos, m.end(), text, value, is_float, rule)
 
     @staticmethod
     def _bad_reason(bad: bytes, text: str) -> str:

@@ -119,7 +119,7 @@ def issues(data: bytes, kind="md5mesh"):
     (b"/ meshes: body", b"* meshes: body", [("unterminated-comment", 13)]),
     (b"tri 0 0 1 2", b"tri 0 0 -1.5 2", [("invalid-number", 20)]),
     (b"numtris", b"\x00numtris", [("invalid-character", 19)]),
-    (b"numverts 3", b"numverts 1000000000000", []),   # counts are never trusted, nor allocated
+    (b"numverts 3", b"numverts 1000000000000", [("integer-overflow", 15)]),   # wrapped as the engine does
 ])
 def test_recovery_reports_one_issue(old, new, expected):
     data = MESH.replace(old, new, 1)

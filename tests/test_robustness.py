@@ -194,6 +194,11 @@ HUGE = [
     (ANIM, "md5anim", b"numJoints 4", b"numJoints 99999999999"),
     (ANIM, "md5anim", b"numAnimatedComponents 7", b"numAnimatedComponents 99999999999"),
     (ANIM, "md5anim", b'"head" 1 56 3', b'"head" 1 56 99999999999'),
+    # the largest counts the engine reads as written (beyond 32 bits they wrap)
+    (MESH, "md5mesh", b"numverts 4", b"numverts 2147483647"),
+    (MESH, "md5mesh", b"numJoints 2", b"numJoints 2147483647"),
+    (ANIM, "md5anim", b"numFrames 3", b"numFrames 2147483647"),
+    (ANIM, "md5anim", b"numAnimatedComponents 7", b"numAnimatedComponents 2147483647"),
 ]
 
 
@@ -218,9 +223,11 @@ _FRAME_HEAD = (b'MD5Version 10\ncommandline ""\nnumFrames 1\nnumJoints 1\nframeR
                b'baseframe {\n( 0 0 0 ) ( 0 0 0 )\n}\n')
 
 
-def test_reader_keeps_huge_frame_number():
+def test_reader_wraps_a_huge_frame_number_as_the_engine_does():
+    from schemas.lexer import engine_int
     doc = read(_FRAME_HEAD + b"frame 99999999999999999999999 {\n}\n", "md5anim")
-    assert int(doc.frames.numbers[0]) > 0
+    assert int(doc.frames.numbers[0]) == engine_int(99999999999999999999999) == -159383553
+    assert [i.rule for i in doc.issues if i.rule == "integer-overflow"] == ["integer-overflow"]
 
 
 def test_reader_frame_without_number_does_not_warn():

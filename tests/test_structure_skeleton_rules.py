@@ -53,7 +53,7 @@ def test_element_index_mismatch_reports_once_per_block():
 
 def test_huge_declared_counts_cost_nothing():
     text = (FIX / "vert-count-mismatch" / "passes_equal.md5mesh").read_text()
-    text = text.replace("numverts 3", "numverts 1000000000000").replace("numMeshes 1", "numMeshes 999999999999")
+    text = text.replace("numverts 3", "numverts 2000000000").replace("numMeshes 1", "numMeshes 1999999999")
     diags = lint(read(text.encode(), "md5mesh"), LintConfig(select=("MD1", "MD2", "MD3"),
                                                             ignore=("content-before-version",)))
     assert {d.rule for d in diags} == {"vert-count-mismatch", "mesh-count-mismatch"}

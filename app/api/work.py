@@ -60,32 +60,10 @@ def validate(files: list[tuple[str, "bytes | OnDisk", str | None]], plan, mesh: 
 
     inputs = [InputFile(path=name, data=load(data), kind=kind) for name, data, kind in files]
     del files
-    reports = check(plan, inputs, mesh)
-    if _memory_limited() and _ran_out_of_memory(reports):
-        # the engine turns a check's MemoryError into an MD902 diagnostic; under the worker's
-        # memory budget that is the budget, not a finding: the pool reports it (and replaces
-        # this worker) instead of a report that was not fully checked
-        raise MemoryError("a check ran out of memory")
+    reports = check(plan, inputs, mesh)     # a MemoryError (the worker's memory budget) propagates
     report = make_report(reports).model_dump(mode="json")
     report["verdict"] = verdict((fr, plan.fail_on) for fr in reports)
     return json.dumps(report, ensure_ascii=False, separators=(",", ":")).encode()
-
-
-def _memory_limited() -> bool:
-    """True when this process runs under an address-space limit (a pool worker's memory budget)."""
-    try:
-        import resource
-    except ImportError:  # pragma: no cover - not POSIX
-        return False
-    soft, _ = resource.getrlimit(resource.RLIMIT_AS)
-    return soft != resource.RLIM_INFINITY
-
-
-def _ran_out_of_memory(reports) -> bool:
-    from rules.engine import INTERNAL_ERROR
-
-    return any(d.code == INTERNAL_ERROR and "MemoryError" in d.message
-               for fr in reports for d in fr.diagnostics)
 
 
 def worker_init(parent_pid: int) -> None:

@@ -13,4 +13,6 @@ MODULES = (
     "leading_zero_number",
     "string_concatenation",
     "trailing_content",
+    "lfs_pointer",
+    "integer_overflow",
 )

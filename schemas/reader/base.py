@@ -291,6 +291,7 @@ class Reader:
         """Read [start, end) by the fast path (with token fall-back per piece); False when the section
         cannot take it at all (then the caller reads it by tokens)."""
         data = self.data
+        int_cols = layout.int_positions
         if layout.named:
             line = data.rfind(b"\n", start, end) + 1
             # exporters' joints/hierarchy: one quoted-name record per line, '//' comments after it;
@@ -298,7 +299,7 @@ class Reader:
             if names is None or data.find(b"/*", start, end) >= 0 or data.find(b"/", max(line, start), end) >= 0 \
                     or data.find(b'"', max(line, start), end) >= 0:
                 return False
-            got = fast.parse_named_records(data, start, end, layout.grammar)
+            got = fast.parse_named_records(data, start, end, layout.grammar, int_cols)
             if got is None:
                 return False
             self.read_path["fast"] += end - start
@@ -313,7 +314,7 @@ class Reader:
         kwb = layout.keyword.encode() if layout.keyword else None
 
         def fast_read(lo, hi):
-            return fast.parse_records(data, lo, hi, classes, kwb, layout.skeleton)
+            return fast.parse_records(data, lo, hi, classes, kwb, layout.skeleton, int_cols)
 
         def add(got):
             vals.append(got[0])

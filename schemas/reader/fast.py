@@ -132,9 +132,17 @@ def _alone(arr: np.ndarray, starts: np.ndarray, length: int) -> bool:
     return not (arr[after] > 32).any()
 
 
+INT_MAX = 2 ** 31 - 1    # integers beyond this are wrapped by the engine: the token parser reads (and reports) them
+
+
+def _ints_fit(values: np.ndarray) -> bool:
+    return bool((np.abs(values) <= INT_MAX).all()) if values.size else True
+
+
 def parse_records(data: bytes, lo: int, hi: int, layout: tuple[int, ...], keyword: bytes | None,
-                  record_text: bytes):
+                  record_text: bytes, int_cols: tuple[int, ...] = ()):
     """Parse data[lo:hi] as records of ``layout`` (token classes). Returns (values, offsets) or None.
+    ``int_cols``: the positions (among the numbers) of integer fields, which must fit in 32 bits.
 
     values: (rows, number of NUM tokens per record) float64; offsets: absolute byte offset of each
     record's first token. The structure is validated on token boundaries first; the numbers are then
@@ -176,7 +184,7 @@ def parse_records(data: bytes, lo: int, hi: int, layout: tuple[int, ...], keywor
         if flat is None:
             return None
         nums = flat.reshape(nrec, nnum)
-    if not np.isfinite(nums).all():
+    if not np.isfinite(nums).all() or not _ints_fit(nums[:, list(int_cols)]):
         return None
     return nums, offsets
 
@@ -234,6 +242,8 @@ def parse_frames(data: bytes, lo: int, hi: int):
     # nums = [n0, v.., n1, v.., ...]: frame-number positions
     npos = np.concatenate(([0], np.cumsum(counts + 1)[:-1])).astype(np.int64)
     numbers = nums[npos]
+    if not _ints_fit(numbers):
+        return None
     mask = np.ones(nums.size, bool)
     mask[npos] = False
     values = nums[mask]
@@ -266,7 +276,7 @@ def _line_re(layout: tuple[str, ...]) -> re.Pattern:
     return re.compile(_GAP + rb"[ \t]*(" + body + rb")[ \t]*(?://[^\n]*)?(?:\r?\n|$)")
 
 
-def parse_named_records(data: bytes, lo: int, hi: int, layout: tuple[str, ...]):
+def parse_named_records(data: bytes, lo: int, hi: int, layout: tuple[str, ...], int_cols: tuple[int, ...] = ()):
     """Records with a quoted name, one per line (the exporters' layout), read line by line with a
     regex that admits exactly what the engine's lexer reads the same way. Returns
     (names, values (rows, nums), offsets) or None when any line is not of that form."""
@@ -292,7 +302,7 @@ def parse_named_records(data: bytes, lo: int, hi: int, layout: tuple[str, ...]):
         offs.append(m.start(1))
         pos = m.end()
     values = np.asarray(rows, dtype=np.float64).reshape(len(rows), nnum)
-    if not np.isfinite(values).all():
+    if not np.isfinite(values).all() or not _ints_fit(values[:, list(int_cols)]):
         return None
     return names, values, np.asarray(offs, dtype=np.int64)
 

@@ -1,6 +1,8 @@
 """Entry point: ``read(data, kind, path=...)`` dispatches to the format readers."""
 from __future__ import annotations
 
+import re
+
 from schemas.document import Document, UnknownDocument
 from schemas.issues import R
 from schemas.reader.anim import read_anim
@@ -41,7 +43,25 @@ def _binary(data: bytes) -> int | None:
     return None
 
 
+LFS_SIGNATURE = b"version https://git-lfs.github.com/spec/"
+
+
+def _lfs_pointer(data: bytes, kind: str | None) -> Document:
+    """A Git LFS pointer checked out instead of the model: one diagnostic, nothing else."""
+    from schemas.document import AnimDocument, CameraDocument, MeshDocument, ReaderIssue
+    cls = {"md5mesh": MeshDocument, "md5anim": AnimDocument, "md5camera": CameraDocument}.get(kind or "", UnknownDocument)
+    size = re.search(rb"^size (\d+)", data, re.M)
+    real = f" (the real file has {int(size.group(1)):,} bytes)" if size and len(size.group(1)) < 16 else ""
+    end = data.find(b"\n")
+    return cls(source=SourceMap(data), issues=[ReaderIssue(
+        rule=R.LFS_POINTER, start=0, end=end if end > 0 else len(data), path="",
+        message=f"This is a Git LFS pointer, not the model{real}: the checkout does not have the file; "
+                "fetch it with 'git lfs pull' (the engine cannot read a pointer)")])
+
+
 def _read(data: bytes, kind: str | None, mode: str) -> Document:
+    if data.startswith(LFS_SIGNATURE):
+        return _lfs_pointer(data, kind)
     at = _binary(data)
     if at is not None:   # one diagnostic instead of lexing megabytes of noise
         from schemas.document import AnimDocument, CameraDocument, MeshDocument, ReaderIssue

@@ -150,8 +150,10 @@ def server():
         yield s
 
 
-@pytest.fixture(scope="session")
+@pytest.fixture(scope="module")
 def browser_context():
+    # module scope: Playwright's sync API keeps an event loop running while it is open, which
+    # would break later tests that call asyncio.run
     if not Path(CHROMIUM).exists():
         pytest.skip(f"{CHROMIUM} is not installed (apt-get install -y chromium)")
     sync_api = pytest.importorskip("playwright.sync_api",
