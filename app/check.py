@@ -1,6 +1,15 @@
 """``md5lint check`` without the command line: inputs -> plans -> groups -> the pipeline -> a report.
 
 ``app/cli.py`` parses the arguments into a ``CheckRequest`` and prints what ``run`` returns.
+
+Inputs that cannot be read get an MD903 unreadable-file report in their place (app/inputs.py); the
+special files and outward symlinks a folder walk skips are returned as ``Outcome.skipped`` notices.
+Groups (app/jobs.py) are merged where files pair across folders: files a ``[tool.md5lint.pairs]``
+entry names together and, with disk pairing (app/pairing.py), the files of a folder that holds anims
+(they share the folder's meshes on disk) and files that a ``.def`` found on disk near the inputs
+names together. So a mesh and an anim that pair are in one group, the anim is reported against the
+checked mesh and the mesh side never reports it again, and a file on disk is read once. The groups
+do not depend on ``--jobs``, so neither does the output.
 """
 from __future__ import annotations
 
@@ -12,7 +21,7 @@ from app import jobs
 from app.baseline import Baseline, BaselineError
 from app.config import Config, Discovery
 from app.errors import UsageError
-from app.inputs import Source, collect
+from app.inputs import Problem, collect, read_stdin as _read_stdin, unreadable_report
 from app.pipeline import crashed, fails, make_report
 from rules.engine import ConfigError
 
@@ -39,6 +48,7 @@ class Outcome:
     exit_code: int
     crashed: list[str]
     baseline_written: int | None = None
+    skipped: list = field(default_factory=list)    # app.inputs.Skipped notices
 
 
 class _Plans:
@@ -66,8 +76,8 @@ class _Plans:
             raise UsageError(str(e)) from None
         key = id(base)
         if key not in self._by_layer:
-            config = base.with_cli(**self.req.overrides)
             try:
+                config = base.with_cli(**self.req.overrides)
                 plan = config.plan(disk=True, inline_suppressions=self.req.inline_suppressions,
                                    baseline=self._baseline)
             except ConfigError as e:
@@ -76,39 +86,152 @@ class _Plans:
         return self._by_layer[key]
 
 
-def _items(req: CheckRequest, plans: _Plans, read_stdin) -> list[jobs.Item]:
-    sources: list[Source] = collect(req.paths, mesh=req.mesh, stdin_name=req.stdin_name, read_stdin=read_stdin)
-    items: list[jobs.Item] = []
-    for s in sources:
-        config, plan = plans.layer(s.path if s.read_from or s.path != "-" else None)
+@dataclass
+class _Work:
+    items: list = field(default_factory=list)       # jobs.Item
+    problems: list = field(default_factory=list)    # (index, plan, Problem)
+    skipped: list = field(default_factory=list)
+
+
+def _work(req: CheckRequest, plans: _Plans, read_stdin) -> _Work:
+    got = collect(req.paths, mesh=req.mesh, stdin_name=req.stdin_name, read_stdin=read_stdin)
+    out = _Work()
+    index = 0
+    for s in got.entries:
+        from_disk = isinstance(s, Problem) or s.read_from is not None
+        config, plan = plans.layer(s.path if from_disk or s.path != "-" else None)
         # `exclude` skips files found in folders; named files too with --force-exclude (pre-commit)
-        if s.read_from and config.excludes(s.path) and (not s.explicit or req.force_exclude):
+        if from_disk and config.excludes(s.path) and (not s.explicit or req.force_exclude):
             continue
-        items.append(jobs.Item(index=len(items), path=s.path, plan=plan, read_from=s.read_from,
-                               data=s.data, kind=s.kind, size=s.size, explicit=s.explicit))
-    return items
+        if isinstance(s, Problem):
+            out.problems.append((index, plan, s))
+        else:
+            out.items.append(jobs.Item(index=index, path=s.path, plan=plan, read_from=s.read_from,
+                                       data=s.data, kind=s.kind, size=s.size, explicit=s.explicit))
+        index += 1
+    out.skipped = [s for s in got.skipped if not plans.layer(s.path)[0].excludes(s.path)]
+    return out
 
 
-def run(req: CheckRequest, read_stdin=None) -> Outcome:
+# ---- groups that pair through the disk ---------------------------------------------------------
+
+class _Sets:
+    def __init__(self, n: int):
+        self.parent = list(range(n))
+
+    def find(self, i: int) -> int:
+        while self.parent[i] != i:
+            self.parent[i] = self.parent[self.parent[i]]
+            i = self.parent[i]
+        return i
+
+    def union(self, members) -> None:
+        members = [self.find(m) for m in members]
+        for m in members[1:]:
+            a, b = sorted((members[0], m))
+            self.parent[b] = a
+
+
+def _folder_links(items: list) -> list[list]:
+    """The files of each folder that holds anims: they share the folder's meshes on disk."""
+    folders: dict[tuple[int, str], list] = {}
+    for it in items:
+        folders.setdefault((id(it.plan), os.path.dirname(os.path.abspath(it.path))), []).append(it)
+    return [m for m in folders.values() if any(it.kind == "md5anim" for it in m)]
+
+
+def _config_links(models: list) -> list[list]:
+    """The files each [tool.md5lint.pairs] entry names together."""
+    from app.pairing import config_links
+    out: list[list] = []
+    for plan in {id(it.plan): it.plan for it in models if it.plan.pairs}.values():
+        mine = [it for it in models if it.plan is plan]
+        found = config_links(plan.pairs, plan.root, [(it.path, it.kind) for it in mine])
+        out.extend([mine[k] for k in group] for group in found)
+    return out
+
+
+def _def_links_on_disk(items: list, models: list) -> list[list]:
+    """The files each .def found on disk near them names together (the .def inputs: app/jobs.py)."""
+    from app.disk import Disk
+    disk = Disk()
+    disk.add_roots(it.path for it in models)
+    known = {os.path.realpath(it.path) for it in items if it.read_from}
+    near = disk.defs_near([it.path for it in models], known)
+    found = [jobs.Item(index=-1, path=p, plan=None, data=doc.source.data, kind="def") for p, doc in near]
+    return [linked for d, linked in jobs.def_links(items + found) if d.index == -1]
+
+
+def _links(items: list) -> list[list]:
+    """Lists of items that pair across groups: through a [tool.md5lint.pairs] entry (always) and,
+    with disk pairing, through the disk (see the module docstring)."""
+    models = [it for it in items if it.kind in ("md5mesh", "md5anim")]
+    links = _config_links(models)
+    on_disk = [it for it in items if it.plan.disk and it.read_from]
+    if on_disk:
+        disk_models = [it for it in on_disk if it.kind in ("md5mesh", "md5anim")]
+        links += _folder_links(on_disk) + _def_links_on_disk(on_disk, disk_models)
+    return links
+
+
+def _merge(groups: list, links: list[list]) -> list:
+    """Groups joined where a link holds items of the same plan in several of them."""
+    where = {id(it): g for g, group in enumerate(groups) for it in group.items}
+    sets = _Sets(len(groups))
+    for linked in links:
+        same_plan: dict[int, list[int]] = {}
+        for it in linked:
+            if id(it) in where:
+                same_plan.setdefault(id(it.plan), []).append(where[id(it)])
+        for members in same_plan.values():
+            sets.union(members)
+    merged: dict[int, jobs.Group] = {}
+    for g, group in enumerate(groups):
+        merged.setdefault(sets.find(g), jobs.Group(plan=group.plan)).items.extend(group.items)
+    for group in merged.values():
+        group.items.sort(key=lambda it: it.index)
+    return sorted(merged.values(), key=lambda g: g.items[0].index)
+
+
+def _groups(items: list, mesh: str | None) -> list:
+    groups = jobs.make_groups(items, mesh=mesh)
+    if mesh is not None or len(groups) < 2:
+        return groups
+    return _merge(groups, _links(items))
+
+
+def usable_jobs(asked: int | None) -> int:
+    """``--jobs``, clamped to the CPUs this process may use (default: all of them)."""
+    cpus = jobs.default_jobs()
+    return max(1, min(asked or cpus, cpus))
+
+
+def run(req: CheckRequest, read_stdin=_read_stdin) -> Outcome:
     plans = _Plans(req)
-    items = _items(req, plans, read_stdin)
-    groups = jobs.make_groups(items, mesh=items[0].path if req.mesh and items else None)
+    work = _work(req, plans, read_stdin)
+    items = work.items
+    groups = _groups(items, items[0].path if req.mesh and items else None)
     through = not req.write_baseline
-    reports = jobs.run(groups, req.jobs or jobs.default_jobs(), through_baseline=through)
+    reports = list(zip(items, jobs.run(groups, usable_jobs(req.jobs), through_baseline=through)))
+    for i, plan, p in work.problems:       # what could not be read: an MD903 report in its place
+        reports.append((jobs.Item(index=i, path=p.path, plan=plan),
+                        unreadable_report(plan, p.path, p.kind, p.reason, through)))
+    reports.sort(key=lambda t: t[0].index)
     written = None
     if req.write_baseline:
         from app import baseline
         from app.pipeline import finish_report
         try:
-            written = baseline.write(Path(req.write_baseline), reports)
+            written = baseline.write(Path(req.write_baseline), [fr for _, fr in reports])
         except BaselineError as e:
             raise UsageError(str(e)) from None
-        for it, fr in zip(items, reports):
+        for it, fr in reports:
             finish_report(it.plan, fr)
-    bad = crashed(reports)
-    failed = any(fails(fr, it.plan.fail_on) for it, fr in zip(items, reports))
+    frs = [fr for _, fr in reports]
+    bad = crashed(frs)
+    failed = any(fails(fr, it.plan.fail_on) for it, fr in reports)
     code = 2 if bad else (1 if failed else 0)
-    return Outcome(make_report(reports), items, code, bad, written)
+    return Outcome(make_report(frs), items, code, bad, written, work.skipped)
 
 
 def show_settings(req: CheckRequest) -> list[str]:

@@ -73,6 +73,10 @@ def build_parser() -> argparse.ArgumentParser:
     c.add_argument("--write-baseline", metavar="FILE", help="record the current findings in FILE")
     c.add_argument("--no-inline-suppressions", action="store_true",
                    help="ignore `// md5lint: ignore[...]` comments")
+    c.add_argument("--no-disk-pairing", action="store_true",
+                   help="pair only among the given files (no .def, mesh or anim lookups on disk)")
+    c.add_argument("--disk-bounds", action="store_true",
+                   help="also check meshes against the bounds of their anims on disk (MD606; reads them whole)")
 
     r = sub.add_parser("rules", help="list the rule catalogue")
     r.add_argument("--format", choices=("text", "json", "markdown"), default="text")
@@ -91,21 +95,17 @@ def build_parser() -> argparse.ArgumentParser:
 
 def _request(args):
     from app.check import CheckRequest
-    from app.config import validate_selectors, validate_severity
+    from app.config import cli_overrides
     from rules.engine import ConfigError
     if args.jobs is not None and args.jobs < 1:
         raise UsageError("--jobs must be >= 1")
-    if args.max_diagnostics_per_file is not None and args.max_diagnostics_per_file < 0:
-        raise UsageError("--max-diagnostics-per-file must be >= 0")
     try:
-        overrides = {
-            "select": validate_selectors(_split(args.select), "--select") if args.select else None,
-            "extend_select": validate_selectors(_split(args.extend_select), "--extend-select"),
-            "ignore": validate_selectors(_split(args.ignore), "--ignore"),
-            "fail_on": args.fail_on,
-            "severity": validate_severity(_severities(args.severity), "--severity") if args.severity else (),
-            "cap": args.max_diagnostics_per_file,
-        }
+        overrides = cli_overrides(select=_split(args.select) if args.select else None,
+                                  extend_select=_split(args.extend_select), ignore=_split(args.ignore),
+                                  fail_on=args.fail_on, severity=_split(args.severity),
+                                  cap=args.max_diagnostics_per_file,
+                                  disk_pairing=False if args.no_disk_pairing else None,
+                                  disk_bounds=True if args.disk_bounds else None)
     except ConfigError as e:
         raise UsageError(str(e)) from None
     return CheckRequest(paths=list(args.paths), stdin_name=args.stdin_filename, mesh=args.mesh,
@@ -115,37 +115,18 @@ def _request(args):
                         write_baseline=args.write_baseline)
 
 
-def _severities(values) -> dict[str, str]:
-    from rules.engine import ConfigError
-    sev = {}
-    for item in _split(values):
-        if "=" not in item:
-            raise ConfigError(f"--severity expects RULE=LEVEL, got {item!r}")
-        k, v = item.split("=", 1)
-        sev[k.strip()] = v.strip()
-    return sev
-
-
-def _parse_outputs(specs) -> list[tuple[str, str]]:
-    out = []
-    for spec in specs:
-        fmt, sep, path = spec.partition(":")
-        if not sep or not path:
-            raise UsageError(f"--output expects FORMAT:PATH, got {spec!r}")
-        if fmt not in FORMAT_NAMES:
-            raise UsageError(f"--output: unknown format {fmt!r}; choose from {', '.join(FORMAT_NAMES)}")
-        out.append((fmt, path))
-    return out
-
-
 def cmd_check(args) -> int:
     from app import check
-    outputs = _parse_outputs(args.output)
+    from app.formats import parse_outputs
+    try:
+        outputs = parse_outputs(args.output)
+    except ValueError as e:
+        raise UsageError(str(e)) from None
     req = _request(args)
     if args.show_settings:
         _write_stdout("\n".join(check.show_settings(req)) + "\n")
         return 0
-    outcome = check.run(req, read_stdin=sys.stdin.buffer.read)
+    outcome = check.run(req)   # stdin is read only for `-` (app.inputs.read_stdin)
     if outcome.baseline_written is not None:
         print(f"md5lint: wrote {outcome.baseline_written:,} findings to baseline {args.write_baseline}",
               file=sys.stderr)
@@ -157,14 +138,17 @@ def cmd_check(args) -> int:
 
 
 def _emit(args, outcome, outputs) -> None:
-    from app.formats import RenderContext, render, source_reader, write_files
+    from app.formats import RenderContext, notes_elsewhere, render, source_reader, write_files
     source = source_reader({it.path: it.data for it in outcome.items if it.data is not None})
     try:
         write_files(outcome.report, outputs, source)
     except OSError as e:
         raise UsageError(f"--output: cannot write {e.filename}: {e}") from None
-    ctx = RenderContext(report=outcome.report, source=source, statistics=args.statistics)
-    _write_stdout(render(console_format(args.format), ctx))
+    ctx = RenderContext(report=outcome.report, source=source, statistics=args.statistics, skipped=outcome.skipped)
+    fmt = console_format(args.format)
+    _write_stdout(render(fmt, ctx))
+    for line in notes_elsewhere(fmt, ctx):   # formats without room for notices: stderr
+        print(line, file=sys.stderr)
 
 
 def console_format(chosen: str | None) -> str:
@@ -177,7 +161,10 @@ def console_format(chosen: str | None) -> str:
 
 def _write_stdout(text: str) -> None:
     try:
-        sys.stdout.write(text)
+        try:
+            sys.stdout.write(text)
+        except UnicodeEncodeError:   # a console that cannot show every character
+            sys.stdout.buffer.write(text.encode(sys.stdout.encoding or "utf-8", "backslashreplace"))
         sys.stdout.flush()
     except BrokenPipeError:   # `md5lint check | head`
         try:
@@ -205,8 +192,14 @@ def cmd_serve(args) -> int:
         import uvicorn
     except ImportError:
         raise UsageError("`md5lint serve` needs uvicorn (pip install uvicorn)") from None
-    from app.settings import get_settings
-    settings = get_settings()
+    from pydantic import ValidationError
+
+    from app.errors import settings_error
+    from app.settings import Settings, get_settings
+    try:
+        settings = get_settings()
+    except ValidationError as e:   # a bad MD5LINT_* value is the user's configuration, not a bug
+        raise settings_error(e, Settings) from None
     uvicorn.run("app.main:app", host=args.host or settings.host, port=args.port or settings.port,
                 workers=args.workers or settings.workers)
     return 0
@@ -245,6 +238,9 @@ def _main(argv: list[str]) -> int:
         return 0 if e.code in (0, None) else 2
     except KeyboardInterrupt:
         print("md5lint: interrupted", file=sys.stderr)
+        return 2
+    except MemoryError:
+        print("md5lint: error: out of memory (check fewer or smaller files at a time)", file=sys.stderr)
         return 2
     except Exception as e:   # an internal failure must never look like success
         import traceback

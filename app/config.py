@@ -26,7 +26,7 @@ from schemas.report import FAIL_ON, SEVERITIES
 
 CONFIG_NAMES = ("md5lint.toml", ".md5lint.toml", "pyproject.toml")
 KEYS = ("select", "extend-select", "ignore", "per-file-ignores", "severity", "fail-on",
-        "max-diagnostics-per-file", "rules", "exclude")
+        "max-diagnostics-per-file", "rules", "exclude", "disk-pairing", "disk-bounds", "pairs")
 
 
 @dataclass(frozen=True)
@@ -43,6 +43,9 @@ class Config:
     fail_on: str | None = None
     max_diagnostics_per_file: int | None = None
     rules: tuple[tuple[str, tuple[tuple[str, Any], ...]], ...] = ()   # rule -> options (hashable)
+    disk_pairing: bool | None = None   # pairing may read the disk (None: yes)
+    disk_bounds: bool | None = None    # the mesh-side bounds check reads anims on disk whole (None: no)
+    pairs: tuple[tuple[str, tuple[str, ...]], ...] = ()   # mesh path or glob -> anim globs (relative to root)
 
     @property
     def root(self) -> Path:
@@ -50,8 +53,10 @@ class Config:
         return self.source.parent if self.source else Path.cwd()
 
     def with_cli(self, *, select=None, extend_select=(), ignore=(), fail_on=None,
-                 severity=(), cap: int | None = None) -> "Config":
-        """CLI options over this layer: --select replaces, --extend-select/--ignore/--severity add."""
+                 severity=(), cap: int | None = None, disk_pairing: bool | None = None,
+                 disk_bounds: bool | None = None) -> "Config":
+        """CLI options over this layer: --select replaces, --extend-select/--ignore/--severity add,
+        --no-disk-pairing and --disk-bounds replace."""
         return replace(
             self,
             select=tuple(select) if select is not None else self.select,
@@ -59,7 +64,9 @@ class Config:
             ignore=(*self.ignore, *ignore),
             severity=(*self.severity, *severity),
             fail_on=fail_on or self.fail_on,
-            max_diagnostics_per_file=cap if cap is not None else self.max_diagnostics_per_file)
+            max_diagnostics_per_file=cap if cap is not None else self.max_diagnostics_per_file,
+            disk_pairing=disk_pairing if disk_pairing is not None else self.disk_pairing,
+            disk_bounds=disk_bounds if disk_bounds is not None else self.disk_bounds)
 
     # ---- to the engine -------------------------------------------------------------------
     def lint_config(self):
@@ -89,7 +96,8 @@ class Config:
             raise ConfigError(f"{self.source or 'command line'}: {e}") from None
         return Plan(rc=rc, fail_on=self.effective_fail_on, cap=self.cap,
                     inline_suppressions=inline_suppressions, per_file_ignores=self.per_file_ignores,
-                    root=str(self.root), disk=disk, baseline=baseline)
+                    root=str(self.root), disk=disk and self.disk_pairing is not False, baseline=baseline,
+                    pairs=self.pairs, disk_bounds=bool(self.disk_bounds))
 
     def excludes(self, file_path: str) -> bool:
         """True when an ``exclude`` glob matches the file, its name, or one of its folders."""
@@ -115,6 +123,9 @@ class Config:
             "fail-on": self.effective_fail_on,
             "max-diagnostics-per-file": self.cap,
             "rules": {name: dict(opts) for name, opts in self.rules},
+            "disk-pairing": self.disk_pairing is not False,
+            "disk-bounds": bool(self.disk_bounds),
+            "pairs": {mesh: list(anims) for mesh, anims in self.pairs},
         }
 
 
@@ -142,6 +153,27 @@ def validate_selectors(values, where: str, origin: str = "command line") -> tupl
     return _selectors(list(values), where, origin)
 
 
+def cli_overrides(*, select, extend_select, ignore, fail_on, severity, cap, disk_pairing, disk_bounds) -> dict:
+    """``Config.with_cli`` keywords from the command line's values (raises ConfigError). ``severity``
+    is a list of RULE=LEVEL."""
+    if cap is not None and cap < 0:
+        raise ConfigError("--max-diagnostics-per-file must be >= 0")
+    levels = {}
+    for item in severity:
+        if "=" not in item:
+            raise ConfigError(f"--severity expects RULE=LEVEL, got {item!r}")
+        k, v = item.split("=", 1)
+        levels[k.strip()] = v.strip()
+    return {
+        "select": validate_selectors(select, "--select") if select is not None else None,
+        "extend_select": validate_selectors(extend_select, "--extend-select"),
+        "ignore": validate_selectors(ignore, "--ignore"),
+        "fail_on": fail_on,
+        "severity": validate_severity(levels, "--severity") if levels else (),
+        "cap": cap, "disk_pairing": disk_pairing, "disk_bounds": disk_bounds,
+    }
+
+
 def validate_severity(mapping: Any, origin: str) -> tuple[tuple[str, str], ...]:
     if not isinstance(mapping, dict):
         raise ConfigError(f"{origin}: severity must be a table of rule = level")
@@ -152,6 +184,59 @@ def validate_severity(mapping: Any, origin: str) -> tuple[tuple[str, str], ...]:
             raise ConfigError(f"{origin}: severity.{sel}: {level!r} is not one of {', '.join(SEVERITIES)}")
         out.append((sel, level))
     return tuple(out)
+
+
+def _exclude(v: Any, origin: str) -> tuple[str, ...]:
+    if not isinstance(v, list) or not all(isinstance(g, str) and g for g in v):
+        raise ConfigError(f"{origin}: exclude must be a list of glob strings")
+    return tuple(v)
+
+
+def _per_file_ignores(v: Any, origin: str):
+    if not isinstance(v, dict):
+        raise ConfigError(f"{origin}: per-file-ignores must be a table of glob = [rules]")
+    return tuple((glob, _selectors(sels, f"per-file-ignores.{glob!r}", origin)) for glob, sels in v.items())
+
+
+def _fail_on(v: Any, origin: str) -> str:
+    if v not in FAIL_ON:
+        raise ConfigError(f"{origin}: fail-on: {v!r} is not one of {', '.join(FAIL_ON)}")
+    return v
+
+
+def _cap(v: Any, origin: str) -> int:
+    if isinstance(v, bool) or not isinstance(v, int) or v < 0:
+        raise ConfigError(f"{origin}: max-diagnostics-per-file must be an integer >= 0 (0 = no cap)")
+    return v
+
+
+def _flag(key: str):
+    def check(v: Any, origin: str) -> bool:
+        if not isinstance(v, bool):
+            raise ConfigError(f"{origin}: {key} must be true or false")
+        return v
+    return check
+
+
+def _selector_key(key: str):
+    return lambda v, origin: _selectors(v, key, origin)
+
+
+# key -> (Config field, validator(value, origin))
+_PARSERS = {
+    "select": ("select", _selector_key("select")),
+    "extend-select": ("extend_select", _selector_key("extend-select")),
+    "ignore": ("ignore", _selector_key("ignore")),
+    "exclude": ("exclude", _exclude),
+    "per-file-ignores": ("per_file_ignores", _per_file_ignores),
+    "severity": ("severity", lambda v, origin: validate_severity(v, origin)),
+    "fail-on": ("fail_on", _fail_on),
+    "max-diagnostics-per-file": ("max_diagnostics_per_file", _cap),
+    "rules": ("rules", lambda v, origin: _rule_options(v, origin)),
+    "disk-pairing": ("disk_pairing", _flag("disk-pairing")),
+    "disk-bounds": ("disk_bounds", _flag("disk-bounds")),
+    "pairs": ("pairs", lambda v, origin: _pairs(v, origin)),
+}
 
 
 def parse_table(table: dict[str, Any], source: Path | None, origin: str | None = None) -> Config:
@@ -166,40 +251,37 @@ def parse_table(table: dict[str, Any], source: Path | None, origin: str | None =
                 hint = f" (use {key.replace('_', '-')!r})"
             raise ConfigError(f"{origin}: unknown key {key!r}{hint}; known keys: {', '.join(KEYS)}")
     kw: dict[str, Any] = {"source": source}
-    if "select" in table:
-        kw["select"] = _selectors(table["select"], "select", origin)
-    if "extend-select" in table:
-        kw["extend_select"] = _selectors(table["extend-select"], "extend-select", origin)
-    if "ignore" in table:
-        kw["ignore"] = _selectors(table["ignore"], "ignore", origin)
-    if "exclude" in table:
-        ex = table["exclude"]
-        if not isinstance(ex, list) or not all(isinstance(g, str) and g for g in ex):
-            raise ConfigError(f"{origin}: exclude must be a list of glob strings")
-        kw["exclude"] = tuple(ex)
-    if "per-file-ignores" in table:
-        pfi = table["per-file-ignores"]
-        if not isinstance(pfi, dict):
-            raise ConfigError(f"{origin}: per-file-ignores must be a table of glob = [rules]")
-        kw["per_file_ignores"] = tuple(
-            (glob, _selectors(sels, f"per-file-ignores.{glob!r}", origin)) for glob, sels in pfi.items())
-    if "severity" in table:
-        kw["severity"] = validate_severity(table["severity"], origin)
-    if "fail-on" in table:
-        v = table["fail-on"]
-        if v not in FAIL_ON:
-            raise ConfigError(f"{origin}: fail-on: {v!r} is not one of {', '.join(FAIL_ON)}")
-        kw["fail_on"] = v
-    if "max-diagnostics-per-file" in table:
-        v = table["max-diagnostics-per-file"]
-        if isinstance(v, bool) or not isinstance(v, int) or v < 0:
-            raise ConfigError(f"{origin}: max-diagnostics-per-file must be an integer >= 0 (0 = no cap)")
-        kw["max_diagnostics_per_file"] = v
-    if "rules" in table:
-        kw["rules"] = _rule_options(table["rules"], origin)
+    for key in KEYS:              # in this order, so the first error is the same every time
+        if key in table:
+            name, parse = _PARSERS[key]
+            kw[name] = parse(table[key], origin)
     config = Config(**kw)
     _check_engine(config, origin)
     return config
+
+
+def _pair_paths(mesh: Any, anims: Any) -> tuple[str, ...] | None:
+    if isinstance(anims, str):
+        anims = [anims]
+    if not mesh or not isinstance(anims, list) or not anims or not all(isinstance(a, str) and a for a in anims):
+        return None
+    return tuple(anims)
+
+
+def _pairs(table: Any, origin: str) -> tuple[tuple[str, tuple[str, ...]], ...]:
+    """[tool.md5lint.pairs]: mesh path or glob = [anim globs], relative to the configuration file."""
+    shape = "pairs must be a table of \"mesh path or glob\" = [\"anim glob\", ...]"
+    if not isinstance(table, dict):
+        raise ConfigError(f"{origin}: {shape}")
+    out = []
+    for mesh, anims in table.items():
+        globs = _pair_paths(mesh, anims)
+        if globs is None:
+            raise ConfigError(f"{origin}: pairs.{mesh!r}: {shape}")
+        if any(".." in p.replace("\\", "/").split("/") for p in (mesh, *globs)):
+            raise ConfigError(f"{origin}: pairs.{mesh!r}: paths must stay below the configuration's folder (no '..')")
+        out.append((mesh, globs))
+    return tuple(out)
 
 
 def _rule_options(rules_table: Any, origin: str):
@@ -290,7 +372,7 @@ class Discovery:
         found: Path | None = None
         for name in CONFIG_NAMES:
             cand = folder / name
-            if cand.is_file() and (name != "pyproject.toml" or _has_md5lint_table(cand)):
+            if os.path.isfile(cand) and (name != "pyproject.toml" or _has_md5lint_table(cand)):
                 found = cand
                 break
         if found is None:

@@ -59,7 +59,7 @@ def _suffixes(items: list[Item]) -> dict[str, list[Item]]:
     return by_suffix
 
 
-def _def_links(items: list[Item]) -> list[tuple[Item, list[Item]]]:
+def def_links(items: list[Item]) -> list[tuple[Item, list[Item]]]:
     """For each .def input: the inputs its model decls name (matched by path suffix)."""
     defs = [it for it in items if it.kind == "def"]
     if not defs:
@@ -111,7 +111,7 @@ def make_groups(items: list[Item], *, mesh: str | None = None) -> list[Group]:
     for n, it in enumerate(items):
         folders.setdefault((id(it.plan), os.path.dirname(os.path.abspath(it.path))), []).append(n)
     linked_folders: set[tuple[int, str]] = set()
-    for d, linked in _def_links(items):
+    for d, linked in def_links(items):
         for it in linked:
             if it.plan is d.plan:
                 linked_folders.add((id(it.plan), os.path.dirname(os.path.abspath(it.path))))
@@ -130,17 +130,27 @@ def make_groups(items: list[Item], *, mesh: str | None = None) -> list[Group]:
 # ---- running ---------------------------------------------------------------------------------
 
 def _read(path: str) -> bytes:
-    with open(path, "rb") as fh:
-        return fh.read()
+    """An input's bytes, only from a regular file (app.disk.read_regular; raises an OSError)."""
+    from app.disk import read_regular
+    return read_regular(path)
 
 
 def run_group(group: Group, through_baseline: bool = True):
-    """Check one group (in a worker or in-process): [(index, FileReport)]."""
+    """Check one group (in a worker or in-process): [(index, FileReport)]. A file that cannot be
+    read (removed, permissions, no longer a regular file) gets an MD903 report; the others go on."""
+    from app.inputs import unreadable_report
     from app.pipeline import InputFile, check
-    inputs = [InputFile(path=it.path, data=it.data if it.data is not None else _read(it.read_from), kind=it.kind)
-              for it in group.items]
-    reports = check(group.plan, inputs, group.mesh, through_baseline=through_baseline)
-    return [(it.index, fr) for it, fr in zip(group.items, reports)]
+    items, inputs, failed = [], [], []
+    for it in group.items:
+        try:
+            data = it.data if it.data is not None else _read(it.read_from)
+        except OSError as e:
+            failed.append((it.index, unreadable_report(group.plan, it.path, it.kind, e, through_baseline)))
+            continue
+        items.append(it)
+        inputs.append(InputFile(path=it.path, data=data, kind=it.kind))
+    reports = check(group.plan, inputs, group.mesh, through_baseline=through_baseline) if inputs else []
+    return [(it.index, fr) for it, fr in zip(items, reports)] + failed
 
 
 def run(groups: list[Group], jobs: int, *, through_baseline: bool = True) -> list:

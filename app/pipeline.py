@@ -5,8 +5,9 @@ For a group of files that may pair, in this fixed order:
 
 1. read      each file's kind (``schemas.reader.kind_of``) and Document (``schemas.reader.read``)
 2. lint      the single-file rules of its kind (``rules.engine.run_rules``)
-3. pair      each anim with its mesh (app/pairing.py); the pair rules on each pair, the .def rules
-             on each .def
+3. pair      each anim with its mesh (app/pairing.py); the pair rules on each pair, the mesh-side
+             pair rules on each mesh with the anims on disk that pair with it (CLI only), the .def
+             rules on each .def
 4. inline suppressions (``// md5lint: ignore[...]``) and MD901 unused-suppression (app/suppressions.py)
 5. per-file-ignores of the configuration
 6. baseline
@@ -26,8 +27,12 @@ from app.pairing import Checked, pair
 from app.plan import Plan
 from rules.context import LintContext
 from rules.engine import INTERNAL_ERROR, finish, run_rules
+from rules.pair import MeshSideContext
 from schemas.reader import kind_of, read
 from schemas.report import SEVERITY_RANK, FileReport, Report, Tool
+
+
+MESH_SIDE_RULES = ("MD605", "MD606")   # the pair rules of the mesh side (rules/pair/__init__.py)
 
 
 @dataclass(frozen=True)
@@ -75,12 +80,22 @@ def _lint(plan: Plan, f: InputFile) -> _File:
 
 
 def _pair(plan: Plan, work: list[_File], mesh: str | None) -> None:
-    pairings = pair([Checked(w.path, w.doc) for w in work], mesh, Disk() if plan.disk else None)
+    disk = Disk(whole_anims=plan.disk_bounds) if plan.disk else None
+    mesh_side = any(plan.rc.enabled(code) for code in MESH_SIDE_RULES)
+    pairings = pair([Checked(w.path, w.doc) for w in work], mesh, disk, pairs=plan.pairs, root=plan.root,
+                    mesh_side=mesh_side)
+    mesh_caches: dict[int, dict] = {}    # per mesh: analyses every anim paired with it shares
     for i, p in pairings.anims.items():
         w = work[i]
         w.paired_mesh, w.pairing = p.mesh_path, p.how
-        ctx = LintContext(w.doc, mesh=p.mesh, mesh_path=p.mesh_path)
+        ctx = LintContext(w.doc, mesh=p.mesh, mesh_path=p.mesh_path,
+                          mesh_cache=mesh_caches.setdefault(id(p.mesh), {}))
         w.diagnostics.extend(run_rules(ctx, plan.rc, "pair", w.omitted))
+    for i, anims in pairings.meshes.items():    # the mesh side: the anims on disk that pair with it
+        w = work[i]
+        w.pairing = (f"{len(anims)} anim{'s' if len(anims) != 1 else ''} on disk: "
+                     + ", ".join(f"{a.path} ({a.how})" for a in anims))
+        w.diagnostics.extend(run_rules(MeshSideContext(w.doc, w.path, anims), plan.rc, "pair", w.omitted))
     for i, w in enumerate(work):
         if w.doc.kind == "def":
             ctx = LintContext(w.doc, missing_refs=pairings.missing.get(i, frozenset()))

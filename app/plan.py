@@ -2,7 +2,8 @@
 
 One Plan per configuration: the resolved rule configuration, the per-file-ignores (and the folder
 their globs are relative to), the per-file cap, whether inline suppressions apply, the fail-on
-level, whether pairing may read the disk, and the baseline. It is frozen and picklable, so the CLI,
+level, whether pairing may read the disk (and how: the configured pairs, the mesh-side bounds
+check), and the baseline. It is frozen and picklable, so the CLI,
 its ``--jobs`` workers and the REST worker all run the same check pipeline (app/pipeline.py) with
 it. ``Config.plan()`` (app/config.py) builds one from a configuration layer; the REST service
 builds one from its query parameters.
@@ -27,6 +28,9 @@ class Plan:
     root: str = ""                     # the folder per-file-ignores globs are relative to
     disk: bool = False                 # pairing may read the disk (CLI) or not (REST)
     baseline: Baseline | None = None
+    # [tool.md5lint.pairs]: (mesh path or glob, (anim globs, ...)), relative to root (app/pairing.py)
+    pairs: tuple[tuple[str, tuple[str, ...]], ...] = ()
+    disk_bounds: bool = False          # read anims on disk whole for the mesh-side bounds check (MD606)
 
     def ignored_for(self, file_path: str) -> tuple[str, ...]:
         """Selectors that per-file-ignores disable for one file (matched relative to root)."""

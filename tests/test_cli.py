@@ -363,3 +363,42 @@ def test_serve_starts_uvicorn_with_the_app(tmp_path):
     finally:
         proc.terminate()
         proc.wait(timeout=30)
+
+
+# ---- untrusted input, as a real process (more in tests/cli/test_untrusted.py) ------------------
+
+def test_closed_stdin_is_a_usage_error_not_a_crash(tmp_path):
+    write(tmp_path, "box.md5mesh", MESH_OK)
+    e = dict(os.environ, PYTHONPATH=str(REPO))
+    e.pop("GITHUB_ACTIONS", None)
+
+    def closed(*args):
+        return subprocess.run([sys.executable, "-m", "app.cli", *args], cwd=tmp_path, capture_output=True,
+                              text=True, env=e, timeout=300, preexec_fn=lambda: os.close(0))
+    r = closed("check", "-")
+    assert r.returncode == 2 and "cannot read stdin" in r.stderr and "internal error" not in r.stderr
+    r = closed("check", "box.md5mesh")          # stdin is only read for `-`
+    assert r.returncode == 0 and "All checks passed" in r.stdout
+
+
+def test_bad_md5lint_setting_names_the_variable(tmp_path):
+    pytest.importorskip("uvicorn")
+    r = run("serve", cwd=tmp_path, env={"MD5LINT_PORT": "abc"})
+    assert r.returncode == 2
+    assert "MD5LINT_PORT='abc'" in r.stderr and "65535" in r.stderr and "report this bug" not in r.stderr
+
+
+def test_fifo_argument_does_not_hang(tmp_path):
+    os.mkfifo(tmp_path / "pipe.md5mesh")
+    write(tmp_path, "box.md5mesh", MESH_OK)
+    r = run("check", "pipe.md5mesh", "box.md5mesh", cwd=tmp_path)
+    assert r.returncode == 1 and "pipe.md5mesh:1:1: MD903 error: Not read: a FIFO (named pipe)" in r.stdout
+    r = run("check", ".", cwd=tmp_path)
+    assert r.returncode == 0 and "pipe.md5mesh: skipped (a FIFO (named pipe))" in r.stdout
+
+
+def test_new_flags_and_rules_are_listed():
+    r = run("check", "--help")
+    assert "--no-disk-pairing" in r.stdout and "--disk-bounds" in r.stdout
+    listing = run("rules").stdout
+    assert all(code in listing for code in ("MD605", "MD606", "MD903"))

@@ -35,3 +35,25 @@ def test_same_pairing_in_parallel(tmp_path):
     a = run("check", "examples", "--format", "json", "--jobs", "1")
     b = run("check", "examples", "--format", "json", "--jobs", "2")
     assert a.stdout == b.stdout
+
+
+def test_an_anim_alone_is_paired_with_its_mesh_on_disk():
+    p = run("check", "examples/valid/door_open.md5anim", "--format", "json")
+    assert p.returncode == 0, p.stderr
+    (f,) = json.loads(p.stdout)["files"]
+    assert (f["paired_mesh"], f["pairing"]) == ("examples/valid/door.md5mesh", "folder")
+    p = run("check", "examples/valid/door_open.md5anim")
+    assert "door_open.md5anim: checked against examples/valid/door.md5mesh (folder, found on disk)" in p.stdout
+    p = run("check", "--no-disk-pairing", "examples/valid/door_open.md5anim", "--format", "json")
+    assert json.loads(p.stdout)["files"][0]["pairing"] is None
+
+
+def test_a_mesh_alone_is_checked_against_its_anims_on_disk():
+    p = run("check", "examples/broken/crate.md5mesh", "--format", "json")
+    (f,) = json.loads(p.stdout)["files"]
+    assert f["pairing"] == "1 anim on disk: examples/broken/crate_spin.md5anim (prefix)"
+    assert "mesh-breaks-anim-on-disk" in {d["rule"] for d in f["diagnostics"]}
+    p = run("check", "examples/valid/door.md5mesh", "--format", "concise")
+    assert p.returncode == 0
+    assert "examples/valid/door.md5mesh: checked against 1 anim on disk: examples/valid/door_open.md5anim (folder)" \
+        in p.stdout

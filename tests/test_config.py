@@ -64,6 +64,14 @@ def test_config_flag_and_isolated(tmp_path):
     ('[rules.weight-sum-not-one]\nno-such-option = 1\n', "no-such-option"),
     ('[rules.weight-sum-not-one]\ntolerance = "lots"\n', "weight-sum-not-one"),
     ('this is = not toml ]]\n', "invalid TOML"),
+    ('disk-pairing = "no"\n', "disk-pairing must be true or false"),
+    ('disk-bounds = 1\n', "disk-bounds must be true or false"),
+    ('pairs = ["a.md5mesh"]\n', "pairs must be a table"),
+    ('[pairs]\n"a.md5mesh" = []\n', "pairs.'a.md5mesh'"),
+    ('[pairs]\n"a.md5mesh" = [3]\n', "pairs.'a.md5mesh'"),
+    ('[pairs]\n"../up/a.md5mesh" = ["*.md5anim"]\n', "no '..'"),
+    ('[pairs]\n"a.md5mesh" = ["../*.md5anim"]\n', "no '..'"),
+    ('disk_pairing = false\n', "use 'disk-pairing'"),
 ])
 def test_bad_configuration_exits_2_with_clear_message(tmp_path, text, needle):
     write(tmp_path, "md5lint.toml", text)
@@ -159,3 +167,26 @@ def test_settings_unit_discovery_cache(tmp_path):
     s1 = d.for_path(tmp_path / "a/b/x.md5mesh")
     s2 = d.for_path(tmp_path / "a/y.md5mesh")
     assert s1 is s2 and s1.source == tmp_path / "md5lint.toml" and s1.ignore == ("MD4",)
+
+
+def test_pairing_keys_in_show_settings_and_their_effect(tmp_path):
+    from tests.generate import make_anim, make_mesh
+    write(tmp_path, "md5lint.toml", 'disk-pairing = false\ndisk-bounds = true\n[pairs]\n"rig/a.md5mesh" = "anims/*.md5anim"\n')
+    m = make_mesh(joints=4, verts=30, seed=1)
+    (tmp_path / "rig").mkdir()
+    (tmp_path / "anims").mkdir()
+    (tmp_path / "rig" / "a.md5mesh").write_bytes(m.data)
+    (tmp_path / "anims" / "walk.md5anim").write_bytes(make_anim(m, frames=3).data)
+    r = run("check", "--show-settings", "anims/walk.md5anim", cwd=tmp_path)
+    assert 'disk-pairing: false' in r.stdout and 'disk-bounds: true' in r.stdout
+    assert 'pairs: {"rig/a.md5mesh": ["anims/*.md5anim"]}' in r.stdout
+    # disk pairing off: the mapping still pairs the files that are given
+    r = run("check", "--format", "json", "anims/walk.md5anim", "rig/a.md5mesh", cwd=tmp_path)
+    files = {f["path"]: f for f in json.loads(r.stdout)["files"]}
+    assert (files["anims/walk.md5anim"]["paired_mesh"], files["anims/walk.md5anim"]["pairing"]) == \
+        ("rig/a.md5mesh", "config")
+    r = run("check", "--format", "json", "anims/walk.md5anim", cwd=tmp_path)
+    assert json.loads(r.stdout)["files"][0]["pairing"] is None
+    write(tmp_path, "md5lint.toml", '[pairs]\n"rig/a.md5mesh" = "anims/*.md5anim"\n')
+    r = run("check", "--format", "json", "anims/walk.md5anim", cwd=tmp_path)
+    assert json.loads(r.stdout)["files"][0]["pairing"] == "config"

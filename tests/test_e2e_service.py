@@ -44,10 +44,11 @@ def guarded():
 
 
 def cli_json(paths: list[Path], cwd: Path, *extra: str) -> dict:
-    """``md5lint check --isolated --format json`` run in ``cwd`` with bare file names."""
+    """``md5lint check --isolated --no-disk-pairing --format json`` run in ``cwd`` with bare file
+    names: what the REST service checks (it never reads the disk)."""
     names = [str(p.relative_to(cwd)) for p in paths]
-    proc = subprocess.run([sys.executable, "-m", "app.cli", "check", "--isolated", "--format", "json",
-                           "--jobs", "1", *extra, *names],
+    proc = subprocess.run([sys.executable, "-m", "app.cli", "check", "--isolated", "--no-disk-pairing",
+                           "--format", "json", "--jobs", "1", *extra, *names],
                           cwd=cwd, env={**os.environ, "PYTHONPATH": str(REPO)},
                           capture_output=True, timeout=120)
     assert proc.returncode in (0, 1), proc.stderr.decode(errors="replace")

@@ -1,10 +1,12 @@
 """Cross-file rules (rules/pair) and pairing (app/pairing.py): generated pairs, the corpus pairs,
-.def model decls and the pairing heuristics."""
+.def model decls, the pairing heuristics, [tool.md5lint.pairs] and the disk side of pairing.
+
+Files are made by the project's own generator (tests/generate.py); only the corpus tests read
+``../shared/corpus`` and skip without it."""
 from __future__ import annotations
 
+import os
 import re
-import subprocess
-import sys
 
 import numpy as np
 import pytest
@@ -13,20 +15,18 @@ from tests.helpers import InputFile, check_files
 from rules.context import LintContext
 from rules.pair import bounds_do_not_contain_mesh as bounds_rule
 from schemas.reader import read
-from tests.conftest import GEN_MD5
+from tests.generate import make_anim, make_def, make_mesh
 
 PAIR_CODES = ("MD6",)
 
 
 def gen(tmp_path, name="m", verts=300, joints=12, frames=12, seed=3, k=3):
-    if not GEN_MD5.is_file():
-        pytest.skip(f"gen_md5.py not found at {GEN_MD5}")
+    """NAME.md5mesh and NAME_run.md5anim (a valid pair) in ``tmp_path``."""
+    os.makedirs(tmp_path, exist_ok=True)
     mesh, anim = tmp_path / f"{name}.md5mesh", tmp_path / f"{name}_run.md5anim"
-    subprocess.run([sys.executable, str(GEN_MD5), "mesh", "--joints", str(joints), "--verts", str(verts),
-                    "--weights-per-vert", str(k), "--vary-weights", "--seed", str(seed), "-o", str(mesh)],
-                   check=True, capture_output=True)
-    subprocess.run([sys.executable, str(GEN_MD5), "anim", "--mesh", str(mesh), "--frames", str(frames),
-                    "--seed", str(seed), "-o", str(anim)], check=True, capture_output=True)
+    m = make_mesh(joints=joints, verts=verts, weights_per_vert=k, vary_weights=True, seed=seed)
+    mesh.write_bytes(m.data)
+    anim.write_bytes(make_anim(m, frames=frames, seed=seed).data)
     return mesh, anim
 
 
@@ -104,11 +104,11 @@ def test_fast_rule_agrees_with_naive_on_generated_pair(tmp_path):
 def test_skeleton_mismatches(tmp_path):
     mesh, anim = gen(tmp_path, joints=6, frames=4)
     text = anim.read_text()
-    renamed = text.replace('"Body"', '"body"', 1)
+    renamed = text.replace('"pelvis"', '"Pelvis"', 1)
     anim.write_text(renamed)
     (d,) = pair_diags(by_name(check_files(files(mesh, anim)), ".md5anim"))
     assert d.rule == "anim-joint-name-mismatch" and d.path == "hierarchy[1].name"
-    assert "'body'" in d.message and "'Body'" in d.message and "only in case" in d.message
+    assert "'Pelvis'" in d.message and "'pelvis'" in d.message and "only in case" in d.message
     # parent of the last joint changed (still a valid anim hierarchy: 0 <= parent < index)
     lines = text.split("\n")
     h = lines.index("hierarchy {")
@@ -195,6 +195,169 @@ def test_rest_style_inputs_never_touch_the_disk(tmp_path, monkeypatch):
     a = by_name(reports, "x_run.md5anim")
     assert a.pairing == "def" and a.paired_mesh == "upload/x.md5mesh"
     assert by_name(reports, "x.def").diagnostics == []     # not authoritative without the disk
+
+
+def test_rest_style_meshes_get_no_mesh_side(tmp_path, monkeypatch):
+    mesh, anim = gen(tmp_path, frames=3)
+    from app.disk import Disk
+    monkeypatch.setattr(Disk, "anim_header", lambda *a: pytest.fail("read an anim on disk"))
+    (r,) = check_files([InputFile(str(mesh), mesh.read_bytes())], disk=False)
+    assert r.pairing is None and r.diagnostics == []
+
+
+# ------------------------------------------------------------------------------- the disk side
+def renamed_mesh(path, old="l_upperarm", new="L_UpperArm"):
+    path.write_bytes(path.read_bytes().replace(f'"{old}"'.encode(), f'"{new}"'.encode()))
+
+
+def test_anim_alone_pairs_with_its_mesh_on_disk(tmp_path):
+    mesh, anim = gen(tmp_path, name="zfat", frames=4)
+    (a,) = check_files(files(anim))
+    assert (a.paired_mesh, a.pairing) == (str(mesh), "folder")
+    assert pair_diags(a) == []
+    renamed_mesh(mesh)
+    (a,) = check_files(files(anim))
+    (d,) = pair_diags(a)
+    assert d.rule == "anim-joint-name-mismatch" and d.path == "hierarchy[9].name"
+
+
+def test_folder_heuristics_count_meshes_on_disk_too(tmp_path):
+    """An anim pairs the same way whether its mesh is given or not: the other mesh on disk makes
+    the folder ambiguous, and the file-name prefix decides."""
+    gen(tmp_path, name="level0_body", joints=5, frames=3, seed=1)
+    level4, _ = gen(tmp_path, name="level4_body", joints=5, frames=3, seed=2)
+    (tmp_path / "level4_body_run.md5anim").rename(tmp_path / "level4_jump.md5anim")
+    reports = check_files(files(level4, tmp_path / "level4_jump.md5anim"))
+    a = by_name(reports, "level4_jump.md5anim")
+    assert (a.paired_mesh, a.pairing) == (str(level4), "prefix")
+    (a,) = check_files(files(tmp_path / "level0_body_run.md5anim"))
+    assert a.paired_mesh == str(tmp_path / "level0_body.md5mesh") and a.pairing == "prefix"
+
+
+def test_config_pairs_win_over_the_heuristics(tmp_path, monkeypatch):
+    mesh, anim = gen(tmp_path / "models", name="zfat", joints=6, frames=3)
+    other, _ = gen(tmp_path / "rig", name="rig", joints=6, frames=3, seed=8)
+    pairs = (("rig/rig.md5mesh", ("models/*.md5anim",)),)
+    monkeypatch.chdir(tmp_path)     # a mesh found on disk is shown relative to the current folder
+    (a,) = check_files(files(anim), pairs=pairs, root=str(tmp_path))
+    assert (a.paired_mesh, a.pairing) == ("rig/rig.md5mesh", "config")
+    # among the inputs only (no disk): the mapping still wins
+    reports = check_files(files(mesh, other, anim), pairs=pairs, root=str(tmp_path), disk=False)
+    a = by_name(reports, "zfat_run.md5anim")
+    assert (a.paired_mesh, a.pairing) == (str(other), "config")
+
+
+def test_config_glob_key_prefers_the_anims_folder(tmp_path):
+    a_mesh, a_anim = gen(tmp_path / "a", name="x", joints=5, frames=3, seed=1)
+    b_mesh, b_anim = gen(tmp_path / "b", name="y", joints=5, frames=3, seed=2)
+    pairs = (("*/*.md5mesh", ("*/*.md5anim",)),)
+    reports = check_files(files(a_mesh, b_mesh, a_anim, b_anim), pairs=pairs, root=str(tmp_path))
+    assert by_name(reports, "x_run.md5anim").paired_mesh == str(a_mesh)
+    assert by_name(reports, "y_run.md5anim").paired_mesh == str(b_mesh)
+    assert {r.pairing for r in reports if r.kind == "md5anim"} == {"config"}
+
+
+def test_mesh_alone_is_checked_against_its_anims_on_disk(tmp_path):
+    mesh, anim = gen(tmp_path, name="zfat", joints=12, frames=4)
+    m = make_mesh(joints=12, verts=300, weights_per_vert=3, seed=3)
+    for k in range(3):
+        (tmp_path / f"zfat_extra{k}.md5anim").write_bytes(make_anim(m, frames=3, seed=10 + k).data)
+    (r,) = check_files(files(mesh))
+    assert r.pairing.startswith("4 anims on disk: ") and "zfat_run.md5anim (folder)" in r.pairing
+    assert pair_diags(r) == []
+    renamed_mesh(mesh)
+    (r,) = check_files(files(mesh))
+    diags = pair_diags(r)
+    assert [d.rule for d in diags] == ["mesh-breaks-anim-on-disk"] * 4
+    assert {d.path for d in diags} == {"joints[9].name"}
+    assert sorted(re.search(r"Anim (\S+) ", d.message).group(1) for d in diags) == sorted(
+        str(p) for p in tmp_path.glob("*.md5anim"))
+    # an anim among the inputs reports its own mismatch; the mesh does not report it again
+    reports = check_files(files(mesh, anim))
+    assert [d.rule for d in pair_diags(by_name(reports, "zfat_run.md5anim"))] == ["anim-joint-name-mismatch"]
+    assert len(pair_diags(by_name(reports, "zfat.md5mesh"))) == 3
+
+
+def test_mesh_side_count_and_parent_mismatches_are_located_in_the_mesh(tmp_path):
+    mesh, anim = gen(tmp_path, name="m", joints=6, frames=3)
+    text = anim.read_text()
+    lines = text.split("\n")
+    h = lines.index("hierarchy {")
+    parts = lines[h + 6].split()
+    parts[1] = "0"
+    lines[h + 6] = "\t" + " ".join(parts)
+    anim.write_text("\n".join(lines))
+    (r,) = check_files(files(mesh))
+    (d,) = pair_diags(r)
+    assert d.rule == "mesh-breaks-anim-on-disk" and d.path == "joints[5].parent"
+    assert "has parent 4 ('chest') here but 0 ('origin') in the anim" in d.message
+    anim.write_bytes(make_anim(joints=7, frames=3, seed=3).data)
+    (r,) = check_files(files(mesh))
+    (d,) = pair_diags(r)
+    assert d.path == "numJoints" and "this mesh has 6 joints but the anim has 7" in d.message
+    assert d.line == 4
+
+
+def test_mesh_side_reads_only_the_header_and_hierarchy(tmp_path):
+    from app.disk import Disk
+    mesh, anim = gen(tmp_path, name="m", joints=20, frames=300)
+    disk = Disk()
+    disk.add_roots([str(mesh)])
+    doc = disk.anim_header(str(anim))
+    assert len(doc.hierarchy) == 20 and doc.bounds is not None and len(doc.bounds) == 0
+    assert disk.bytes_read < anim.stat().st_size / 4
+    assert disk.anim_header(str(anim)) is doc and disk.bytes_read < anim.stat().st_size / 4   # cached
+    whole = Disk(whole_anims=True)
+    whole.add_roots([str(mesh)])
+    assert len(whole.anim_header(str(anim)).bounds) == 300
+
+
+@pytest.mark.parametrize("trick", ["comment", "name"])
+def test_header_prefix_is_lexed_like_the_reader(tmp_path, trick):
+    from app.disk import Disk
+    mesh, anim = gen(tmp_path, name="m", joints=6, frames=3)
+    text = anim.read_text()
+    if trick == "comment":     # a brace in a comment does not close the hierarchy
+        text = text.replace("\t// chest\n", "\t// } chest\n", 1)
+    else:                      # nor does one in a joint name
+        text = text.replace('"neck"', '"ne}ck"')
+        mesh.write_text(mesh.read_text().replace('"neck"', '"ne}ck"'))
+    anim.write_text(text)
+    disk = Disk()
+    disk.add_roots([str(mesh)])
+    doc = disk.anim_header(str(anim))
+    assert len(doc.hierarchy) == 6 and doc.hierarchy.names[5] == ("ne}ck" if trick == "name" else "neck")
+    (r,) = check_files(files(mesh))
+    assert r.pairing.startswith("1 anim on disk") and pair_diags(r) == []
+
+
+def test_decl_paths_never_leave_the_project(tmp_path):
+    from app.disk import find_ci
+    (tmp_path / "a").mkdir()
+    (tmp_path / "a" / "x.md5mesh").write_text("x")
+    assert find_ci(str(tmp_path), "A/X.MD5MESH") == str(tmp_path / "a" / "x.md5mesh")
+    assert find_ci(str(tmp_path / "a"), "../a/x.md5mesh") is None
+    assert find_ci(str(tmp_path), "/a/x.md5mesh") == str(tmp_path / "a" / "x.md5mesh")   # relative, as decls are
+
+
+def test_indexed_prefix_step_equals_scoring_every_mesh():
+    """The folder index (O(name length * log meshes) per anim) picks exactly what scoring every mesh
+    with _prefix_score picks: the unique best score above 0, else nothing."""
+    import random
+    from app.pairing import _Folder, _prefix_score, _Ref, _stem
+    rng = random.Random(5)
+    alphabet = "aB_-.1"
+
+    def name(n):
+        return "".join(rng.choice(alphabet) for _ in range(rng.randint(1, n)))
+    for _ in range(400):
+        refs = [_Ref(None, f"f/{st}.md5mesh", k) for k, st in enumerate(sorted({name(6) for _ in range(8)}))]
+        folder = _Folder(refs)
+        for _ in range(10):
+            anim = f"f/{name(9)}.md5anim"
+            scores = sorted(((_prefix_score(_stem(r.path), _stem(anim)), k) for k, r in enumerate(refs)), reverse=True)
+            want = refs[scores[0][1]] if scores[0][0] > 0 and (len(refs) == 1 or scores[1][0] < scores[0][0]) else None
+            assert folder.best_prefix(anim) == want, ([r.path for r in refs], anim)
 
 
 # ------------------------------------------------------------------------------------------ corpus

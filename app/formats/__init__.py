@@ -1,11 +1,16 @@
 """Output formats: one module per format, each with ``render(ctx: RenderContext) -> str``.
 
 Modules are imported only when their format is used, so the check path stays light.
+
+Any file name must survive every format: paths are ``str`` from ``os.fsdecode`` (a byte that is
+not UTF-8 is a lone surrogate), so ``clean`` shows such a byte as ``\\xNN`` and every format's text
+is valid UTF-8 (``render`` cleans the whole output; the JSON formats clean their values before
+encoding, SARIF URIs percent-encode the name's real bytes).
 """
 from __future__ import annotations
 
 import importlib
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Callable
 
 FORMATS: dict[str, str] = {
@@ -20,6 +25,8 @@ FORMATS: dict[str, str] = {
 }
 FOLD_THRESHOLD = 10     # text/concise: more than this many findings of one rule in one file fold
 FOLD_SAMPLES = 5        # sample locations shown for a folded entry
+# never folded: each of these names another file (an anim on disk), which a fold would hide
+NO_FOLD = frozenset({"MD605", "MD606"})
 
 
 @dataclass
@@ -28,16 +35,57 @@ class RenderContext:
     source: Callable[[str], bytes | None] = lambda path: None   # file bytes by report path
     statistics: bool = False
     fold_threshold: int = FOLD_THRESHOLD
+    skipped: list = field(default_factory=list)   # app.inputs.Skipped: files a folder walk did not open
+
+
+TEXT_NOTES = ("text", "concise", "github")
+UNREADABLE = "MD903"   # formats that list skipped files above their summary
+
+
+def clean(s: str) -> str:
+    """``s`` as valid UTF-8 text: a lone surrogate from ``os.fsdecode`` (a non-UTF-8 byte of a file
+    name) becomes ``\\xNN``; everything else is unchanged."""
+    try:
+        return s.encode("utf-8", "surrogateescape").decode("utf-8", "backslashreplace")
+    except UnicodeEncodeError:   # a surrogate surrogateescape did not make: show it as \\uNNNN
+        import re
+        s = re.sub("[\ud800-\udc7f\udd00-\udfff]", lambda m: f"\\u{ord(m.group()):04x}", s)
+        return s.encode("utf-8", "surrogateescape").decode("utf-8", "backslashreplace")
+
+
+def clean_tree(obj):
+    """``clean`` on every string of a JSON-like value."""
+    if isinstance(obj, str):
+        return clean(obj)
+    if isinstance(obj, dict):
+        return {clean_tree(k): clean_tree(v) for k, v in obj.items()}
+    if isinstance(obj, list):
+        return [clean_tree(v) for v in obj]
+    return obj
+
+
+def parse_outputs(specs) -> list[tuple[str, str]]:
+    """``--output FORMAT:PATH`` values (raises ValueError)."""
+    out = []
+    for spec in specs:
+        fmt, sep, path = spec.partition(":")
+        if not sep or not path:
+            raise ValueError(f"--output expects FORMAT:PATH, got {spec!r}")
+        if fmt not in FORMATS:
+            raise ValueError(f"--output: unknown format {fmt!r}; choose from {', '.join(FORMATS)}")
+        out.append((fmt, path))
+    return out
 
 
 def source_reader(given: dict[str, bytes]) -> Callable[[str], bytes | None]:
-    """File bytes by report path: the given ones (stdin), else read from disk (None if unreadable)."""
+    """File bytes by report path: the given ones (stdin), else read from disk, only from a regular
+    file (app.disk.read_regular; None when it cannot be read)."""
     def source(path: str) -> bytes | None:
         if path in given:
             return given[path]
+        from app.disk import read_regular
         try:
-            with open(path, "rb") as fh:
-                return fh.read()
+            return read_regular(path)
         except OSError:
             return None
     return source
@@ -58,8 +106,20 @@ def render(fmt: str, ctx: RenderContext) -> str:
         raise ValueError(f"unknown format {fmt!r}; choose from {', '.join(FORMATS)}")
     if ctx.statistics and fmt in ("text", "concise", "json"):
         from app.formats import statistics
-        return statistics.render(ctx, as_json=fmt == "json")
-    return importlib.import_module(FORMATS[fmt]).render(ctx)
+        return clean(statistics.render(ctx, as_json=fmt == "json"))
+    return clean(importlib.import_module(FORMATS[fmt]).render(ctx))
+
+
+def skipped_lines(ctx: RenderContext) -> list[str]:
+    """One line per file a folder walk skipped (a special file or a symlink leading outside)."""
+    return [f"{s.path}: skipped ({s.reason})" for s in ctx.skipped]
+
+
+def notes_elsewhere(fmt: str, ctx: RenderContext) -> list[str]:
+    """The skipped-file lines a format has no place for (the caller prints them on stderr)."""
+    if fmt in TEXT_NOTES and not ctx.statistics:
+        return []
+    return [clean(line) for line in skipped_lines(ctx)]
 
 
 def plural(n: int, word: str) -> str:
@@ -67,15 +127,24 @@ def plural(n: int, word: str) -> str:
 
 
 def pairing_lines(report) -> list[str]:
-    """One line per md5anim: which mesh it was checked against and how, so no pairing is silent."""
+    """One line per md5anim: which mesh it was checked against and how (and whether that mesh was
+    read from the disk rather than checked), so no pairing is silent; one per md5mesh that was
+    checked against anims on disk, naming them."""
     out = []
+    checked = {f.path for f in report.files}
     for f in report.files:
+        if any(d.code == UNREADABLE for d in f.diagnostics):
+            continue                 # not read: nothing was paired
+        if f.kind == "md5mesh" and f.pairing:
+            out.append(f"{f.path}: checked against {f.pairing}")
         if f.kind != "md5anim":
             continue
         if f.paired_mesh:
-            out.append(f"{f.path}: checked against {f.paired_mesh} ({f.pairing})")
+            disk = "" if f.paired_mesh in checked else ", found on disk"
+            out.append(f"{f.path}: checked against {f.paired_mesh} ({f.pairing}{disk})")
         else:
-            out.append(f"{f.path}: not checked against a mesh (none found; use --mesh or a .def)")
+            out.append(f"{f.path}: not checked against a mesh (none found; use --mesh, a .def or "
+                       "[tool.md5lint.pairs])")
     return out
 
 
@@ -105,7 +174,7 @@ def fold(diagnostics, threshold: int = FOLD_THRESHOLD):
         counts[d.code] = counts.get(d.code, 0) + 1
     folded: dict[str, list] = {}
     for d in diagnostics:
-        if counts[d.code] > threshold:
+        if counts[d.code] > threshold and d.code not in NO_FOLD:
             folded.setdefault(d.code, []).append(d)
     seen: set[str] = set()
     for d in diagnostics:

@@ -8,7 +8,7 @@ properties.
 """
 from __future__ import annotations
 
-from app.formats import headline, summary_line
+from app.formats import headline, skipped_lines, summary_line
 
 LIMIT = 10
 COMMAND = {"error": "error", "warning": "warning", "info": "notice"}
@@ -51,5 +51,6 @@ def render(ctx) -> str:
     for f in ctx.report.files:
         for d in f.diagnostics:
             out.append(headline(f.path, d))
+    out.extend(skipped_lines(ctx))
     out.append(summary_line(ctx.report))
     return "\n".join(out) + "\n"

@@ -8,6 +8,8 @@ from __future__ import annotations
 import hashlib
 import json
 
+from app.formats import clean_tree
+
 SEVERITY = {"error": "major", "warning": "minor", "info": "info"}
 
 
@@ -19,7 +21,8 @@ def render(ctx) -> str:
             key = (f.path, d.rule, d.path)
             n = seen.get(key, 0)
             seen[key] = n + 1
-            fp = hashlib.sha256("\x00".join((f.path, d.rule, d.path, str(n))).encode()).hexdigest()
+            key_bytes = "\x00".join((f.path, d.rule, d.path, str(n))).encode("utf-8", "surrogateescape")
+            fp = hashlib.sha256(key_bytes).hexdigest()
             issues.append({
                 "type": "issue",
                 "check_name": f"{d.code} {d.rule}",
@@ -32,4 +35,4 @@ def render(ctx) -> str:
                              "positions": {"begin": {"line": d.line, "column": d.column},
                                            "end": {"line": d.end_line, "column": d.end_column}}},
             })
-    return json.dumps(issues, indent=2) + "\n"
+    return json.dumps(clean_tree(issues), indent=2) + "\n"

@@ -3,6 +3,8 @@ from __future__ import annotations
 
 import json
 
+from app.formats import clean_tree
+
 
 def render(ctx) -> str:
-    return json.dumps(ctx.report.model_dump(mode="json"), indent=2) + "\n"
+    return json.dumps(clean_tree(ctx.report.model_dump(mode="json")), indent=2) + "\n"

@@ -3,6 +3,8 @@ from __future__ import annotations
 
 import xml.etree.ElementTree as ET
 
+from app.formats import clean
+
 
 def render(ctx) -> str:
     report = ctx.report
@@ -10,16 +12,17 @@ def render(ctx) -> str:
                       tests=str(sum(max(1, len(f.diagnostics)) for f in report.files)),
                       failures=str(sum(len(f.diagnostics) for f in report.files)), errors="0")
     for f in report.files:
-        suite = ET.SubElement(root, "testsuite", name=f.path, tests=str(max(1, len(f.diagnostics))),
+        path = _clean(f.path)
+        suite = ET.SubElement(root, "testsuite", name=path, tests=str(max(1, len(f.diagnostics))),
                               failures=str(len(f.diagnostics)), errors="0", skipped="0")
         if not f.diagnostics:
-            ET.SubElement(suite, "testcase", name="md5lint", classname=f.path, file=f.path)
+            ET.SubElement(suite, "testcase", name="md5lint", classname=path, file=path)
             continue
         for d in f.diagnostics:
             case = ET.SubElement(suite, "testcase", name=f"{d.code} {d.rule} at {d.line}:{d.column}",
-                                 classname=f.path, file=f.path, line=str(d.line))
+                                 classname=path, file=path, line=str(d.line))
             fail = ET.SubElement(case, "failure", message=_clean(d.message), type=d.severity)
-            fail.text = _clean(f"{f.path}:{d.line}:{d.column}: {d.code} {d.severity}: {d.message}"
+            fail.text = _clean(f"{path}:{d.line}:{d.column}: {d.code} {d.severity}: {d.message}"
                                + (f" (at {d.path})" if d.path else ""))
     ET.indent(root)
     return '<?xml version="1.0" encoding="UTF-8"?>\n' + ET.tostring(root, encoding="unicode") + "\n"
@@ -27,4 +30,5 @@ def render(ctx) -> str:
 
 def _clean(s: str) -> str:
     # characters XML 1.0 cannot hold at all
+    s = clean(s)   # a non-UTF-8 byte of a file name
     return "".join(c if c in "\t\n\r" or ord(c) >= 0x20 else f"\\x{ord(c):02x}" for c in s)

@@ -11,15 +11,16 @@ LEVEL = {"error": "error", "warning": "warning", "info": "note"}
 
 
 def artifact_uri(path: str) -> dict:
-    """Repository-relative URIs (relative to the current folder) where possible, else file URIs."""
+    """Repository-relative URIs (relative to the current folder) where possible, else file URIs.
+    The name's real bytes are percent-encoded, so a non-UTF-8 file name keeps its exact URI."""
     if path in ("-", ""):
         return {"uri": "stdin"}
     p = Path(path)
     if not p.is_absolute():
-        return {"uri": quote(p.as_posix()), "uriBaseId": "%SRCROOT%"}
+        return {"uri": quote(os.fsencode(p.as_posix())), "uriBaseId": "%SRCROOT%"}
     try:
         rel = p.relative_to(Path.cwd())
-        return {"uri": quote(rel.as_posix()), "uriBaseId": "%SRCROOT%"}
+        return {"uri": quote(os.fsencode(rel.as_posix())), "uriBaseId": "%SRCROOT%"}
     except ValueError:
         return {"uri": p.as_uri()}
 
@@ -84,4 +85,5 @@ def _information_uri() -> str:
 
 
 def render(ctx) -> str:
-    return json.dumps(build(ctx.report), indent=2) + os.linesep
+    from app.formats import clean_tree
+    return json.dumps(clean_tree(build(ctx.report)), indent=2) + os.linesep

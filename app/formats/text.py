@@ -1,7 +1,7 @@
 """text (default): each diagnostic's line, then the source line with a caret under the span."""
 from __future__ import annotations
 
-from app.formats import fold, fold_note, headline, pairing_lines, summary_line
+from app.formats import fold, fold_note, headline, pairing_lines, skipped_lines, summary_line
 
 MAX_SHOWN = 160   # characters of a source line shown around the column
 
@@ -47,5 +47,6 @@ def render(ctx) -> str:
             out.append(f"{f.path}: {n:,} more diagnostics not listed (capped)")
             out.append("")
     out.extend(pairing_lines(ctx.report))
+    out.extend(skipped_lines(ctx))
     out.append(summary_line(ctx.report))
     return "\n".join(out) + "\n"

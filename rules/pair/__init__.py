@@ -1,15 +1,42 @@
 """MD6xx: an md5anim checked against the md5mesh it is bound to (engine-behaviour.md §6.1, §5.5).
 
-Pair rules run with ``ctx.doc`` = the anim, ``ctx.mesh`` = the mesh and ``ctx.mesh_path`` = the
-mesh's path (app/pairing.py decides which mesh). Findings are located in the anim.
+Pair rules run in one of two contexts (app/pairing.py decides the pairs, app/pipeline.py runs them):
+
+* the anim side, for each checked anim with its mesh: ``ctx.doc`` = the anim, ``ctx.mesh`` = the
+  mesh, ``ctx.mesh_path`` = the mesh's path; findings are located in the anim (MD601-MD604);
+* the mesh side, for each checked mesh with the anims *on disk* that pair with it: a
+  ``MeshSideContext`` with ``ctx.doc`` = the mesh, ``ctx.mesh`` = None and ``ctx.disk_anims`` =
+  the anims (path, header + hierarchy document, how they paired); findings are located in the
+  mesh (MD605, MD606). The anim-side rules return at once when ``ctx.mesh`` is None, and the
+  mesh-side rules when the context is not a ``MeshSideContext``.
 """
+from __future__ import annotations
+
+from rules.context import LintContext
 
 MODULES = (
     "anim_joint_count_mismatch",
     "anim_joint_name_mismatch",
     "anim_joint_parent_mismatch",
     "bounds_do_not_contain_mesh",
+    "mesh_breaks_anim_on_disk",
+    "mesh_outside_anim_bounds_on_disk",
 )
+
+
+class MeshSideContext(LintContext):
+    """The mesh side of the pair rules: ``doc`` = the checked mesh, ``disk_anims`` = the anims on disk
+    that pair with it, each with ``path``, ``doc`` (header and hierarchy, or the whole anim when it was
+    read whole) and ``how`` (config, def, folder or prefix)."""
+
+    def __init__(self, mesh, mesh_path: str, disk_anims):
+        super().__init__(mesh, mesh_path=mesh_path)
+        self.mesh = None            # no anim-side pair: those rules return at once
+        self.disk_anims = tuple(disk_anims)
+
+    def anim_side(self, anim) -> LintContext:
+        """The anim-side context of one anim on disk against this mesh (they share the mesh's analyses)."""
+        return LintContext(anim.doc, mesh=self.doc, mesh_path=self.mesh_path, mesh_cache=self.mesh_cache)
 
 # when more than this many joints differ, one diagnostic sums them up instead of one per joint
 MAX_JOINT_FINDINGS = 5
