@@ -53,15 +53,17 @@ class _File:
     suppressed: int = 0
     paired_mesh: str | None = None
     pairing: str | None = None
+    fixes: dict | None = None       # id(diagnostic) -> (diagnostic, Fix), when fixes are collected
 
 
 def check(plan: Plan, files: list[InputFile], mesh: str | None = None, *,
-          through_baseline: bool = True) -> list[FileReport]:
+          through_baseline: bool = True, collect_fixes: bool = False):
     """Check ``files`` together (see the module docstring); ``mesh`` names (by path) the md5mesh
     every anim is checked against, else pairing is automatic. ``through_baseline=False`` stops
     before the baseline and the cap (``--write-baseline`` records what remains there; ``finish_report``
-    then completes the pipeline)."""
-    work = [_lint(plan, f) for f in files]
+    then completes the pipeline). With ``collect_fixes`` the result is (reports, fixes): fixes maps
+    id(diagnostic) -> Fix for the diagnostics of the reports (app/fix.py applies them)."""
+    work = [_lint(plan, f, collect_fixes) for f in files]
     _pair(plan, work, mesh)
     for w in work:
         _suppress(plan, w)
@@ -69,14 +71,18 @@ def check(plan: Plan, files: list[InputFile], mesh: str | None = None, *,
     if through_baseline:
         for fr in reports:
             finish_report(plan, fr)
-    return reports
+    if not collect_fixes:
+        return reports
+    fixes = {id(d): fix for w in work for d, fix in w.fixes.values()}
+    return reports, fixes
 
 
-def _lint(plan: Plan, f: InputFile) -> _File:
+def _lint(plan: Plan, f: InputFile, collect_fixes: bool = False) -> _File:
     doc = read(f.data, kind_of(f.path, f.data[:65536], f.kind))
     omitted: Counter = Counter()
-    diags = [] if doc.kind == "def" else run_rules(LintContext(doc), plan.rc, doc.kind, omitted)
-    return _File(f.path, doc, diags, omitted)
+    fixes = {} if collect_fixes else None
+    diags = [] if doc.kind == "def" else run_rules(LintContext(doc), plan.rc, doc.kind, omitted, fixes)
+    return _File(f.path, doc, diags, omitted, fixes=fixes)
 
 
 def _pair(plan: Plan, work: list[_File], mesh: str | None) -> None:
@@ -90,7 +96,7 @@ def _pair(plan: Plan, work: list[_File], mesh: str | None) -> None:
         w.paired_mesh, w.pairing = p.mesh_path, p.how
         ctx = LintContext(w.doc, mesh=p.mesh, mesh_path=p.mesh_path,
                           mesh_cache=mesh_caches.setdefault(id(p.mesh), {}))
-        w.diagnostics.extend(run_rules(ctx, plan.rc, "pair", w.omitted))
+        w.diagnostics.extend(run_rules(ctx, plan.rc, "pair", w.omitted, w.fixes))
     for i, anims in pairings.meshes.items():    # the mesh side: the anims on disk that pair with it
         w = work[i]
         w.pairing = (f"{len(anims)} anim{'s' if len(anims) != 1 else ''} on disk: "

@@ -21,7 +21,7 @@ from rules.config import LintConfig
 from rules.context import LintContext
 from schemas.document import Document
 from schemas.lexer import locate_token
-from schemas.report import SEVERITY_RANK, Diagnostic
+from schemas.report import SEVERITY_RANK, Diagnostic, FixInfo
 from schemas.source import SourceMap
 
 
@@ -82,9 +82,10 @@ def diagnostic(r: Rule, f: Finding, source: SourceMap, level: str) -> Diagnostic
     if f.token is not None:
         start, end = locate_token(source.data, f.start, f.token)
     span = source.span(start, end)
+    fix = None if f.fix is None else FixInfo(applicability="safe" if f.fix.safe else "unsafe", title=f.fix.title)
     return Diagnostic(code=r.code, rule=r.name, severity=level, message=f.message,
                       line=span.line, column=span.column, end_line=span.end_line,
-                      end_column=span.end_column, path=f.path, help=f.help or r.help or None)
+                      end_column=span.end_column, path=f.path, help=f.help or r.help or None, fix=fix)
 
 
 INTERNAL_ERROR = "MD902"
@@ -92,13 +93,14 @@ INTERNAL_ERROR = "MD902"
 RULE_CAP = 10_000   # diagnostics listed per rule and file; beyond that they are only counted
 
 
-def run_rules(ctx: LintContext, rc: ResolvedConfig, target: str, omitted: Counter) -> list[Diagnostic]:
+def run_rules(ctx: LintContext, rc: ResolvedConfig, target: str, omitted: Counter,
+              fixes: dict | None = None) -> list[Diagnostic]:
     """Every selected rule for ``target``, in rule order. A rule that raises loses only its own
     findings: the failure is reported as MD902 internal-error and the other rules still run.
 
     A rule's findings past ``RULE_CAP`` in one file (hostile or wildly broken input) are counted
     per severity into ``omitted`` instead of being listed, so memory stays bounded and the counts
-    stay exact."""
+    stay exact. ``fixes`` (when given) collects id(diagnostic) -> (diagnostic, Fix) for app/fix.py."""
     doc = ctx.doc
     out: list[Diagnostic] = []
     for r in rc.rules:
@@ -111,7 +113,10 @@ def run_rules(ctx: LintContext, rc: ResolvedConfig, target: str, omitted: Counte
                 if len(found) >= RULE_CAP:
                     omitted[level] += 1
                     continue
-                found.append(diagnostic(r, f, doc.source, level))
+                d = diagnostic(r, f, doc.source, level)
+                found.append(d)
+                if fixes is not None and f.fix is not None:
+                    fixes[id(d)] = (d, f.fix)
         except MemoryError:     # the process's memory ran out: not a bug of this check (the caller decides)
             raise
         except Exception as e:  # noqa: BLE001 - a bug in one check must not lose the report

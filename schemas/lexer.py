@@ -1,4 +1,4 @@
-"""A lexer that reads MD5 text the way id Tech 4's idLexer does (engine-behaviour.md section 1).
+"""A lexer that reads MD5 text the way id Tech 4's idLexer does (docs/engine.md §1).
 
 * whitespace is every byte <= 0x20; a NUL ends the script for the engine (recorded here);
   bytes >= 0x80 outside strings are skipped as whitespace (signed-char builds) and recorded;
@@ -275,6 +275,21 @@ class Lexer:
 
 def is_nonfinite_name(tok: Tok) -> bool:
     return tok.kind == NAME and tok.text.lower().lstrip("-") in NONFINITE_NAMES
+
+
+def token_spans(data: bytes, offset: int, n: int) -> list[tuple[int, int]]:
+    """Byte spans of the first ``n`` tokens from ``offset`` (as ``locate_token`` counts them), in one pass."""
+    lx = Lexer(data, offset, record=False)
+    out: list[tuple[int, int]] = []
+    while len(out) < n:
+        t = lx.next()
+        if t.kind == EOF:
+            break
+        start = t.start
+        if t.kind == PUNCT and t.text == "-" and lx.peek().kind == NUM:
+            t = lx.next()
+        out.append((start, t.end))
+    return out
 
 
 def locate_token(data: bytes, offset: int, k: int) -> tuple[int, int]:

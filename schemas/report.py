@@ -14,6 +14,16 @@ FAIL_ON: tuple[str, ...] = ("error", "warning", "info", "never")
 Kind = Literal["md5mesh", "md5anim", "md5camera", "def", "unknown"]
 
 
+class FixInfo(BaseModel):
+    """That md5lint can repair a diagnostic (``md5lint check --fix``), and how safely."""
+
+    model_config = ConfigDict(frozen=True)
+
+    applicability: Literal["safe", "unsafe"] = Field(
+        description="safe: applied by --fix; unsafe: changes what the engine does, applied with --unsafe-fixes")
+    title: str = Field(description="What the fix does, e.g. 'Set numverts to 4'")
+
+
 class Diagnostic(BaseModel):
     """One finding, located in the source and in the file's structure."""
 
@@ -29,6 +39,7 @@ class Diagnostic(BaseModel):
     end_column: int = Field(ge=1, description="1-based column just after the last character")
     path: str = Field(description="Structural path such as meshes[1].weights[57].joint")
     help: str | None = Field(default=None, description="How to fix it, in one line")
+    fix: FixInfo | None = Field(default=None, description="Present when md5lint can repair it")
 
 
 class FileStats(BaseModel):

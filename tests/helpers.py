@@ -4,9 +4,9 @@ from __future__ import annotations
 import os
 
 from app.pipeline import InputFile, check, make_report  # noqa: F401  (re-exported for the tests)
-from app.plan import Plan
+from app.plan import Plan  # noqa: F401
 from rules.config import LintConfig
-from rules.engine import resolve
+from rules.engine import resolve  # noqa: F401
 
 
 def on_disk(files: list[InputFile]) -> bool:

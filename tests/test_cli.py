@@ -149,7 +149,7 @@ def test_json_is_the_report_contract(tmp_path):
     assert kinds == {"a.md5anim": "md5anim", "box.md5mesh": "md5mesh"}
     diag = next(d for f in rep["files"] for d in f["diagnostics"] if d["rule"] == "weight-joint-out-of-range")
     assert set(diag) == {"code", "rule", "severity", "message", "line", "column", "end_line",
-                         "end_column", "path", "help"}
+                         "end_column", "path", "help", "fix"}
     assert diag["help"]                         # every diagnostic says how to fix it
     assert diag["line"] == BAD_LINE and diag["severity"] == "error"
     assert diag["path"].startswith("meshes[0].weights[1]")

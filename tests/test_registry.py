@@ -19,7 +19,7 @@ RULES = registry.all_rules()
 RULES_DIR = Path(registry.__file__).parent
 MD5_KINDS = ("md5mesh", "md5anim", "md5camera")
 SECTIONS = ("What it does", "Why it matters", "Example", "Use instead")
-HEADING_RE = re.compile(r"^(?:#{1,6}[ \t]*)?(What it does|Why it matters|Example|Use instead|Options)[ \t]*:?[ \t]*$")
+HEADING_RE = re.compile(r"^(?:#{1,6}[ \t]*)?(What it does|Why it matters|Example|Use instead|Fix|Options)[ \t]*:?[ \t]*$")
 UNDERLINE_RE = re.compile(r"^[ \t]*(-{3,}|={3,})[ \t]*$")
 FENCE_RE = re.compile(r"^```([A-Za-z0-9_-]*)[ \t]*\n(.*?)^```[ \t]*$", re.S | re.M)
 
@@ -110,12 +110,14 @@ def test_doc_sections(r):
     assert r.summary, "the first docstring line is the summary"
     assert "\n" not in r.summary
     titles = [t for t, _ in sections(r.doc)]
-    expected = list(SECTIONS) + (["Options"] if "Options" in titles else [])
-    assert titles == expected, f"sections must be {expected} in order, found {titles}"
+    expected = list(SECTIONS) + (["Fix"] if r.fix != "never" else []) + (["Options"] if "Options" in titles else [])
+    assert titles == expected, f"sections must be {expected} in order, found {titles} (fix={r.fix})"
     body = dict(sections(r.doc))
     assert all(body[t].strip() for t in titles), "a section is empty"
-    assert re.search(r"engine-behaviour\.md\s+(§|section\s+)\d", body["Why it matters"]), \
-        "Why it matters cites engine-behaviour.md with a section (e.g. 'engine-behaviour.md §3.2')"
+    assert re.search(r"docs/engine\.md\s+§\d", body["Why it matters"]), \
+        "Why it matters cites docs/engine.md with a section (e.g. 'docs/engine.md §3.2')"
+    if r.fix != "never":
+        assert re.match(r"(Safe|Unsafe)\b", body["Fix"].strip()), "the Fix section starts with Safe or Unsafe"
 
 
 @pytest.mark.parametrize("r", RULES, ids=_ids(RULES))
@@ -164,3 +166,29 @@ def test_example_triggers_the_rule(r):
 def test_use_instead_triggers_nothing(r):
     diags = _run(r, "Use instead")
     assert not diags, f"the Use instead file triggers diagnostics:\n{_show(diags)}"
+
+
+FIXABLE = [r for r in RULES if r.fix != "never" and is_file_rule(r)]
+
+
+def _fixed(kind: str, text: str) -> str:
+    from app.fix import Selection, fix_group
+    from tests.helpers import InputFile, Plan, resolve
+    out, _ = fix_group(Plan(rc=resolve(None)), [InputFile("x." + kind, text.encode())], selection=Selection(unsafe=True))
+    return out[0].data.decode()
+
+
+@pytest.mark.parametrize("r", FIXABLE, ids=_ids(FIXABLE))
+def test_fix_section_is_what_the_fix_does(r):
+    """No block: the Example, fixed, is the Use instead; one block: the Example, fixed; two blocks:
+    the second is the first, fixed. Fixing again changes nothing."""
+    body = dict(sections(r.doc))
+    blocks = [(k, t) for k, t in code_blocks(body["Fix"]) if k in MD5_KINDS]
+    example = [(k, t) for k, t in code_blocks(body["Example"]) if k in MD5_KINDS]
+    if not example:
+        pytest.skip("the rule's example is not a file (it needs a mesh and an anim: tested in tests/test_fix.py)")
+    before, after = (blocks[0], blocks[1]) if len(blocks) == 2 else (
+        example[0], blocks[0] if blocks else code_blocks(body["Use instead"])[0])
+    got = _fixed(*before)
+    assert got == after[1], f"the fix of {r.name} gives:\n{got}"
+    assert _fixed(before[0], got) == got, "fixing the result again changes it"

@@ -54,3 +54,31 @@ def joint_label(names: list[str], i: int) -> str:
 
 def bit_names(flags: int) -> str:
     return " ".join(n for k, n in enumerate(BIT_NAMES) if flags >> k & 1) or "none"
+
+
+def contiguous_layout_fix(ctx):
+    return ctx.shared("anim.contiguous_layout_fix", lambda: _contiguous_layout_fix(ctx))
+
+
+def _contiguous_layout_fix(ctx):
+    """The Fix that gives every joint the span id's and Blender's exporters write: animated joints'
+    components back to back in joint order, static joints startIndex 0. Offered only when the flags,
+    numAnimatedComponents and every frame agree on how many values there are; unsafe, because the
+    file does not say which values were meant for which joint. None when it changes nothing."""
+    from rules._shared.fixes import integer, replace_token
+    from rules.base import Fix
+    sp, nac = spans(ctx), num_animated_components(ctx)
+    d = ctx.doc
+    if sp is None or nac is None or d.frames is None or not len(d.frames):
+        return None
+    if not (sp.readable & sp.flags_valid).all() or int(sp.pop.sum()) != nac or (d.frames.counts != nac).any():
+        return None
+    target = np.where(sp.pop > 0, np.cumsum(sp.pop) - sp.pop, 0)
+    keep_static = (sp.pop == 0) & (sp.start >= 0) & ((sp.start < nac) | (nac == 0))
+    target = np.where(keep_static, sp.start, target)
+    rows = np.flatnonzero(target != sp.start)
+    if not rows.size:
+        return None
+    h, data = d.hierarchy, d.source.data
+    return Fix("Lay the joints' components out back to back in joint order", safe=False,
+               edits=tuple(replace_token(data, h.offsets[i], h.TOKENS["start"], integer(target[i])) for i in rows))

@@ -9,21 +9,24 @@ from typing import Callable, Iterator
 
 import numpy as np
 
+from rules._shared.fixes import integer, replace_scalar
 from rules._shared.header import declared
-from rules.base import Finding
+from rules.base import Finding, Fix
 from schemas.blocks import Scalar
 
 
 def count_mismatch(count: Scalar | None, count_path: str, offsets: np.ndarray, holder: str,
                    noun: tuple[str, str], path_of: Callable[[int], str], *,
                    extra_severity: str | None = None, extra_note: str = "",
-                   minimum: int = 0) -> Iterator[Finding]:
+                   minimum: int = 0, fixable: bool = True) -> Iterator[Finding]:
     """Findings for a declared ``count`` against the records at ``offsets``.
 
     ``holder`` names where the records are ("the joints block", "mesh 0"), ``noun`` the record in
     singular and plural, ``path_of(i)`` the path of record i. ``extra_severity`` downgrades
     "too many" where the engine ignores the extras. A count below ``minimum`` is left to
-    header-value-out-of-range (the engine refuses it before reading any record).
+    header-value-out-of-range (the engine refuses it before reading any record). ``fixable``: the
+    count can be set to the records present (False when another block shares the count and does not
+    agree).
     """
     n = declared(count)
     present = int(len(offsets))
@@ -31,10 +34,14 @@ def count_mismatch(count: Scalar | None, count_path: str, offsets: np.ndarray, h
         return
     name = count_path.rsplit(".", 1)[-1]
     has = f"{holder} has {present} {noun[0] if present == 1 else noun[1]}"
+    # the engine refused the file; with the count set to the records present it reads them all. Where
+    # extras are ignored (extra_severity), raising the count makes the engine read more: unsafe
+    fix = Fix(f"Set {name} to {present}", safe=present < n or extra_severity is None,
+              edits=(replace_scalar(count, integer(present)),)) if fixable and present >= minimum else None
     if present < n:
         yield Finding(f"{name} is {n} but {has} ({n - present} missing)",
-                      start=count.offset, end=count.end, path=count_path)
+                      start=count.offset, end=count.end, path=count_path, fix=fix)
     else:
         yield Finding(f"{name} is {n} but {has} ({present - n} extra, from {noun[0]} {n} on){extra_note}",
                       start=int(offsets[n]), token=0, path=path_of(n),
-                      severity=extra_severity)
+                      severity=extra_severity, fix=fix)

@@ -1,7 +1,7 @@
 """Shared skeleton analyses for md5mesh joints and md5anim hierarchies.
 
 ``ctx.skeleton`` gives (names, parents, block); the helpers here name joints in messages, find
-the roots, and compute the frame-applied orientations of an anim (engine-behaviour.md §5.3)
+the roots, and compute the frame-applied orientations of an anim (docs/engine.md §5.3)
 once per context. Everything is vectorised; loops run only over offending joints.
 """
 from __future__ import annotations
@@ -48,7 +48,7 @@ class FrameQuatExcess:
     component: int      # index (within a frame) of the joint's first animated Q component
 
 
-_Q_BITS = (8, 16, 32)   # Qx, Qy, Qz (engine-behaviour.md §5.3)
+_Q_BITS = (8, 16, 32)   # Qx, Qy, Qz (docs/engine.md §5.3)
 _CHUNK = 1 << 20        # frame values gathered per step, bounds the working memory
 
 

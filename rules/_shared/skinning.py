@@ -1,4 +1,4 @@
-"""Skinning an md5mesh with an md5anim's poses, exactly as engine-behaviour.md §5 describes, and a
+"""Skinning an md5mesh with an md5anim's poses, exactly as docs/engine.md §5 describes, and a
 fast exact test of the anim's per-frame bounds against the skinned mesh.
 
 Pose (§5.3): the baseframe, with each animated joint's components taken from

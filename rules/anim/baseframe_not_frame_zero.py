@@ -12,9 +12,9 @@ Why it matters
 --------------
 ``idMD5Anim::GetSingleFrame(0)`` returns the baseframe instead of frame 0's values, and a pinned
 first frame and ``ANIM_CreateMeshForAnim`` use it, so when the two differ the first frame shows
-a different pose than when the anim plays (engine-behaviour.md §5.3, checklist A23). id's Maya
+a different pose than when the anim plays (docs/engine.md §5.3, checklist A23). id's Maya
 exporter always writes baseframe = frame 0; the nemyax Blender exporter writes the rest pose
-(engine-behaviour.md §9.1, §9.2).
+(docs/engine.md §9.1, §9.2).
 
 Severity: info. The engine shows the baseframe only when a first frame is pinned (a ``frame 1``
 command, or a mesh made for an anim); an anim that just plays never shows it. On real files the
@@ -91,6 +91,46 @@ frame 1 {
 }
 ```
 
+Fix
+---
+Unsafe. Writes frame 0's values, as frame 0 writes them, into the baseframe for the animated
+components that differ. A pinned first frame then shows frame 0's pose instead of the baseframe's.
+
+The example, fixed:
+
+```md5anim
+MD5Version 10
+commandline ""
+
+numFrames 2
+numJoints 2
+frameRate 24
+numAnimatedComponents 3
+
+hierarchy {
+	"origin" -1 0 0
+	"body" 0 7 0
+}
+
+bounds {
+	( -1 -1 -1 ) ( 1 1 2 )
+	( -1 -1 -1 ) ( 1 1 2 )
+}
+
+baseframe {
+	( 0 0 0 ) ( 0 0 0 )
+	( 0 0 1.5 ) ( 0 0 0 )
+}
+
+frame 0 {
+	0 0 1.5
+}
+
+frame 1 {
+	0 0 2
+}
+```
+
 Options
 -------
 - ``tolerance`` (float, default 0.001): the largest accepted difference between a frame-0
@@ -107,7 +147,9 @@ from pydantic import BaseModel, ConfigDict, Field
 from rules._shared.anim import BIT_NAMES, joint_label, num_animated_components, spans
 from rules._shared.text import plural
 from rules._shared.tolerance import beyond
-from rules.base import Finding, rule
+from rules._shared.fixes import replace_token
+from rules.base import Finding, Fix, rule
+from schemas.lexer import token_spans
 from rules.context import LintContext
 
 
@@ -118,7 +160,7 @@ class Options(BaseModel):
                              description="Largest accepted |frame 0 component - baseframe component|")
 
 
-@rule(code="MD506", name="baseframe-not-frame-zero", severity="info", targets=("md5anim",),
+@rule(code="MD506", name="baseframe-not-frame-zero", severity="info", targets=("md5anim",), fix="always",
       options=Options,
       help="Write the baseframe equal to frame 0 (as id's exporter does), if the first frame may be pinned")
 def check(ctx: LintContext, options: Options) -> Iterator[Finding]:
@@ -159,11 +201,29 @@ def check(ctx: LintContext, options: Options) -> Iterator[Finding]:
         k = 3 + int(np.argmax(np.abs(pose0[i, 3:] - base[i, 3:])))
         dot = min(1.0, abs(float(np.dot(q0[i], q1[i]))))
         what = f"orientation turned by {np.degrees(2 * np.arccos(dot)):.3g} degrees"
+    fix = _copy_frame0(d.source.data, b, fr, joints, bits, pos)
     yield Finding(f"The baseframe differs from frame 0 for {plural(joints.size, 'animated joint')} (first: "
                   f"{joint_label(h.names, i)}, {what}; tolerance {options.tolerance:g}); a pinned first frame "
                   "shows the baseframe's pose",
                   start=int(b.offsets[i]), token=b.TOKENS[("x", "y", "z", "qx", "qy", "qz")[k]],
-                  path=b.row_path(i))
+                  path=b.row_path(i), fix=fix)
+
+
+_FIELDS = ("x", "y", "z", "qx", "qy", "qz")
+
+
+def _copy_frame0(data: bytes, b, fr, joints, bits, pos) -> Fix:
+    """Write frame 0's values, as frame 0 writes them, into the baseframe for the animated components
+    of the offending joints (unsafe: a pinned first frame now shows frame 0's pose)."""
+    def edits():
+        values = token_spans(data, int(fr.offsets[0]), 3 + int(fr.starts[1] - fr.starts[0]))[3:]
+        out = []
+        for j in joints.tolist():
+            for c in np.flatnonzero(bits[j]).tolist():
+                s, e = values[int(pos[j, c])]
+                out.append(replace_token(data, b.offsets[j], b.TOKENS[_FIELDS[c]], data[s:e]))
+        return out
+    return Fix("Write frame 0's values into the baseframe", safe=False, edits=edits)
 
 
 def _quat(xyz: np.ndarray) -> np.ndarray:

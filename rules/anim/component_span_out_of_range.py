@@ -20,11 +20,11 @@ Why it matters
 ``idMD5Anim::LoadAnim`` stops the load with the fatal ``Invalid first component: %d`` when
 numAnimatedComponents > 0 and a joint's firstComponent is negative or not smaller than
 numAnimatedComponents; it checks every joint, including joints with flags 0
-(engine-behaviour.md §3.2, checklist A10, A14). It does not check the end of the span: a span that
+(docs/engine.md §3.2, checklist A10, A14). It does not check the end of the span: a span that
 runs past numAnimatedComponents reads the next frame's values, or past the array on the last
 frame, and an animated joint in an anim with numAnimatedComponents 0 indexes an empty array
-(engine-behaviour.md §3.3, checklist A11, A12). vkQuake rejects it with ``joint has bad offset``
-(engine-behaviour.md §7.4).
+(docs/engine.md §3.3, checklist A11, A12). vkQuake rejects it with ``joint has bad offset``
+(docs/engine.md §7.4).
 
 Example
 -------
@@ -95,6 +95,13 @@ frame 1 {
 	0 0 2
 }
 ```
+
+Fix
+---
+Unsafe, and only when the flags, ``numAnimatedComponents`` and every frame agree on how many values
+there are: gives every joint the span id's and Blender's exporters write (animated joints'
+components back to back in joint order, static joints startIndex 0). The file does not say which
+values were meant for which joint, so a person should check the result.
 """
 from __future__ import annotations
 
@@ -102,13 +109,13 @@ from typing import Iterator
 
 import numpy as np
 
-from rules._shared.anim import bit_names, joint_label, num_animated_components, spans
+from rules._shared.anim import bit_names, contiguous_layout_fix, joint_label, num_animated_components, spans
 from rules._shared.text import plural
 from rules.base import Finding, NoOptions, rule
 from rules.context import LintContext
 
 
-@rule(code="MD502", name="component-span-out-of-range", severity="error", targets=("md5anim",),
+@rule(code="MD502", name="component-span-out-of-range", severity="error", targets=("md5anim",), fix="sometimes",
       help="Make the joint's startIndex and span lie inside the frame values")
 def check(ctx: LintContext, options: NoOptions) -> Iterator[Finding]:
     sp = spans(ctx)
@@ -130,4 +137,5 @@ def check(ctx: LintContext, options: NoOptions) -> Iterator[Finding]:
         else:
             msg = (f"{who} reads components {si}..{si + pi - 1} ({bit_names(int(sp.flags[i]))}) but "
                    f"there are only {nac} (startIndex {si} + {pi} > {nac})")
-        yield Finding(msg, start=int(h.offsets[i]), token=h.TOKENS["start"], path=h.row_path(i, "start"))
+        yield Finding(msg, start=int(h.offsets[i]), token=h.TOKENS["start"], path=h.row_path(i, "start"),
+                      fix=contiguous_layout_fix(ctx))

@@ -8,9 +8,9 @@ component bits Tx Ty Tz Qx Qy Qz set, including every negative value.
 Why it matters
 --------------
 ``idMD5Anim::LoadAnim`` stops the load with the fatal ``Invalid anim bits: %d`` when
-``animBits & ~63`` is not 0 (engine-behaviour.md §3.2, §6.2, checklist A09). assimp only logs
+``animBits & ~63`` is not 0 (docs/engine.md §3.2, §6.2, checklist A09). assimp only logs
 ``Invalid flag combination in hierarchy section`` and vkQuake rejects the joint with
-``joint has unsupported flags`` (engine-behaviour.md §7.2, §7.4).
+``joint has unsupported flags`` (docs/engine.md §7.2, §7.4).
 
 Example
 -------

@@ -6,9 +6,9 @@ Reports an md5anim whose ``numAnimatedComponents`` is 0: every frame is the base
 
 Why it matters
 --------------
-Doom 3 accepts such an anim: the frames are empty and the pose is the baseframe (engine-behaviour.md
+Doom 3 accepts such an anim: the frames are empty and the pose is the baseframe (docs/engine.md
 §3.1, §3.2). assimp drops it (``MD5ANIM: No frames or animated bones loaded``), so tools built on
-assimp show no animation at all (engine-behaviour.md §7.2). If joint 0 has translation bits while
+assimp show no animation at all (docs/engine.md §7.2). If joint 0 has translation bits while
 there are no components, the engine even reads past an empty array (§3.3, checklist A12; reported
 by component-span-out-of-range). A one-pose anim is legitimate (a held pose); this is a portability
 note.

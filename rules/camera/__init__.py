@@ -1,4 +1,4 @@
-"""MD7xx: md5camera header values, cuts and camera frames (engine-behaviour.md §4)."""
+"""MD7xx: md5camera header values, cuts and camera frames (docs/engine.md §4)."""
 
 MODULES = (
     "invalid_camera_frame_count",

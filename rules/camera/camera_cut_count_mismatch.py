@@ -8,7 +8,7 @@ the block is closed).
 Why it matters
 --------------
 The loader reads exactly numCuts integers and then expects ``}``; any other count is a drop error
-(``expected '}' but found ...`` or ``expected integer ... found '}'``; engine-behaviour.md §1.6 and
+(``expected '}' but found ...`` or ``expected integer ... found '}'``; docs/engine.md §1.6 and
 §4.1).
 
 Example

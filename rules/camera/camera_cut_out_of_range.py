@@ -7,7 +7,7 @@ numFrames is valid).
 
 Why it matters
 --------------
-The camera loader rejects such a cut with ``Invalid camera cut`` (a drop error; engine-behaviour.md
+The camera loader rejects such a cut with ``Invalid camera cut`` (a drop error; docs/engine.md
 §4.2, checklist C04). A cut c marks frame c as the last frame of a shot, and frame c+1 as the first
 frame of the next one at the same instant (§4.3); assimp reports ``Cut references a frame out of
 range`` for the same files.

@@ -9,7 +9,7 @@ Why it matters
 --------------
 The engine does not check the order, but playback (``idCameraAnim::GetViewParms``) walks the cuts
 assuming they are sorted and skips one stored frame per cut at or before the current frame. Unsorted
-or duplicate cuts make it skip the wrong frames, so the camera jumps (engine-behaviour.md §4.4,
+or duplicate cuts make it skip the wrong frames, so the camera jumps (docs/engine.md §4.4,
 checklist C05).
 
 Example

@@ -9,7 +9,7 @@ Why it matters
 --------------
 The loader reads exactly numFrames camera lines and then expects ``}``: fewer lines fail with
 ``expected '(' but found '}'``, more with ``expected '}' but found '('`` (drop errors;
-engine-behaviour.md §1.6 and §4.1, checklist C06).
+docs/engine.md §1.6 and §4.1, checklist C06).
 
 Example
 -------

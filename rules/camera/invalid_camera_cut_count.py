@@ -7,7 +7,7 @@ Reports ``numCuts`` outside 0..numFrames (checked only when numFrames itself is 
 Why it matters
 --------------
 The camera loader rejects it with ``Invalid number of camera cuts: %d`` (a drop error;
-engine-behaviour.md §4.2, checklist C03).
+docs/engine.md §4.2, checklist C03).
 
 Example
 -------

@@ -7,7 +7,7 @@ Reports camera lines whose ``fov`` (horizontal, degrees) is 0 or less, or 180 or
 Why it matters
 --------------
 The engine does not range-check the fov: it lerps it and passes it to ``CalcFov``, where a value
-<= 0 or >= 180 gives a broken projection (engine-behaviour.md §4.4, checklist C07).
+<= 0 or >= 180 gives a broken projection (docs/engine.md §4.4, checklist C07).
 
 Example
 -------

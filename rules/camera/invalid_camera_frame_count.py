@@ -6,7 +6,7 @@ Reports ``numFrames`` when it is 0 or negative.
 
 Why it matters
 --------------
-The camera loader rejects it with ``Invalid number of frames: %d`` (a drop error; engine-behaviour.md §4.2,
+The camera loader rejects it with ``Invalid number of frames: %d`` (a drop error; docs/engine.md §4.2,
 checklist C01), so the cinematic that uses the camera fails to load.
 
 Example

@@ -7,7 +7,7 @@ Reports ``frameRate`` when it is 0 or negative.
 Why it matters
 --------------
 The camera loader rejects ``frameRate <= 0`` with ``Invalid framerate: %d`` (a drop error;
-engine-behaviour.md §4.2, checklist C02). Unlike the md5anim loader it also rejects 0.
+docs/engine.md §4.2, checklist C02). Unlike the md5anim loader it also rejects 0.
 
 Example
 -------

@@ -1,4 +1,4 @@
-"""MD8xx: Doom 3 .def ``model`` declarations (engine-behaviour.md §6.3).
+"""MD8xx: Doom 3 .def ``model`` declarations (docs/engine.md §6.3).
 
 Which decl paths were looked up and not found is decided by app/pairing.py (``ctx.missing_refs``).
 Decl parsing uses LEXFL_NOFATALERRORS, so every .def problem is a warning: the engine prints it and

@@ -8,7 +8,7 @@ read from disk) under the game base directory, resolved as for the mesh (see def
 Why it matters
 --------------
 ``idAnimManager::GetAnim`` fails with ``Couldn't load anim: '%s'``, the modelDef warns ``Couldn't load
-anim '%s'`` and the decl becomes a default decl (engine-behaviour.md §3.2 and §6.3).
+anim '%s'`` and the decl becomes a default decl (docs/engine.md §3.2 and §6.3).
 
 Example
 -------

@@ -10,7 +10,7 @@ names none of the uploaded files is not reported, since the file may simply not 
 Why it matters
 --------------
 A missing mesh file silently becomes the default model, and the modelDef then warns ``Model '%s'
-defaulted`` (engine-behaviour.md §2.2 and §6.3): the monster shows up as the default box.
+defaulted`` (docs/engine.md §2.2 and §6.3): the monster shows up as the default box.
 
 Example
 -------

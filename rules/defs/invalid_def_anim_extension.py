@@ -7,7 +7,7 @@ Reports an ``anim`` path whose extension is not exactly the lowercase ``md5anim`
 Why it matters
 --------------
 The anim manager only loads paths whose extension is exactly ``md5anim``; for any other the modelDef
-warns ``Couldn't load anim '%s'`` and the decl becomes a default decl (engine-behaviour.md §6.3,
+warns ``Couldn't load anim '%s'`` and the decl becomes a default decl (docs/engine.md §6.3,
 checklist X06).
 
 Example

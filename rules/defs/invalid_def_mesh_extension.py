@@ -8,7 +8,7 @@ Reports a ``mesh`` path whose extension is not exactly the lowercase ``md5mesh``
 Why it matters
 --------------
 ``idDeclModelDef::Parse`` tests the extension case-sensitively and warns ``Invalid model for MD5 mesh``;
-the decl becomes a default decl (engine-behaviour.md §6.3, checklist X06), although the renderer's
+the decl becomes a default decl (docs/engine.md §6.3, checklist X06), although the renderer's
 own extension test would have accepted another case.
 
 Example

@@ -8,8 +8,8 @@ Why it matters
 --------------
 Doom 3 loads an empty mesh but draws nothing for it. assimp skips empty meshes ("MD5 files
 exported from Blender can have empty meshes") and libprimis prints ``empty mesh in %s``, so the
-mesh count differs between loaders (engine-behaviour.md §7.3, §7.4, checklist M27). Keless-lineage
-Blender exporters write an empty mesh for every submesh without weights (engine-behaviour.md §9.3),
+mesh count differs between loaders (docs/engine.md §7.3, §7.4, checklist M27). Keless-lineage
+Blender exporters write an empty mesh for every submesh without weights (docs/engine.md §9.3),
 which usually means geometry was lost at export.
 
 Example

@@ -8,8 +8,8 @@ Why it matters
 --------------
 The engine does not check the shader at load time: ``declManager->FindMaterial`` always returns
 some material, so an empty name renders the mesh with the default material instead of its texture
-(engine-behaviour.md §2.3, checklist M31). assimp invents texture names from the shader name, which
-gives nothing useful for an empty one (engine-behaviour.md §7.3). Blender exports leave it empty
+(docs/engine.md §2.3, checklist M31). assimp invents texture names from the shader name, which
+gives nothing useful for an empty one (docs/engine.md §7.3). Blender exports leave it empty
 when the object had no material.
 
 Example

@@ -10,8 +10,8 @@ Why it matters
 Doom 3 uses every weight, but Doom 3 BFG and RBDOOM keep only the 4 largest weights of a vertex
 (``MAX_VERTEX_WEIGHTS``), renormalise them and quantise them to bytes, so a vertex that depends on
 more influences deforms differently there; beyond 256 weights BFG overruns a stack array
-(engine-behaviour.md §5.4, §6.2, checklist M22). vkQuake supports up to 8 influences
-(engine-behaviour.md §7.4).
+(docs/engine.md §5.4, §6.2, checklist M22). vkQuake supports up to 8 influences
+(docs/engine.md §7.4).
 
 Example
 -------

@@ -8,9 +8,9 @@ of its mesh.
 Why it matters
 --------------
 When Doom 3 builds the mesh's deform info, ``R_RangeCheckIndexes`` stops with the fatal
-``R_RangeCheckIndexes: index out of range`` (engine-behaviour.md §2.2, checklist M24). assimp
-throws ``MD5MESH: Invalid vertex index`` (engine-behaviour.md §7.2), and older assimp versions
-crashed on such files (engine-behaviour.md §7.3).
+``R_RangeCheckIndexes: index out of range`` (docs/engine.md §2.2, checklist M24). assimp
+throws ``MD5MESH: Invalid vertex index`` (docs/engine.md §7.2), and older assimp versions
+crashed on such files (docs/engine.md §7.3).
 
 Example
 -------

@@ -9,7 +9,7 @@ Why it matters
 --------------
 An unreferenced vertex is skinned every frame but never drawn. Doom 3 does not report it (the
 message in ``R_BuildDeformInfo`` is commented out), so it only costs time and memory
-(engine-behaviour.md §2.3, checklist M26). Many unused verts usually mean an exporter kept geometry
+(docs/engine.md §2.3, checklist M26). Many unused verts usually mean an exporter kept geometry
 that was deleted or hidden.
 
 Example
@@ -69,6 +69,12 @@ mesh {
 	weight 2 0 1 ( 0 1 0 )
 }
 ```
+
+Fix
+---
+Unsafe. Deletes the verts no triangle uses, the weights only they use, and renumbers verts, tri
+corners, weight ranges and counts. No triangle draws them, but the engine's static bounds (used when
+no anim plays) are computed from every bind-pose vert and may shrink.
 """
 from __future__ import annotations
 
@@ -78,11 +84,12 @@ import numpy as np
 
 from rules._shared.mesh import meshes, tri_corners
 from rules._shared.text import plural
-from rules.base import Finding, NoOptions, rule
+from rules._shared.mesh_edit import drop_records, unused_weights_after
+from rules.base import Finding, Fix, NoOptions, rule
 from rules.context import LintContext
 
 
-@rule(code="MD412", name="unused-vertex", severity="info", targets=("md5mesh",),
+@rule(code="MD412", name="unused-vertex", severity="info", targets=("md5mesh",), fix="sometimes",
       help="Remove the unused verts, or use them in a triangle")
 def check(ctx: LintContext, options: NoOptions) -> Iterator[Finding]:
     for mesh in meshes(ctx):
@@ -96,6 +103,12 @@ def check(ctx: LintContext, options: NoOptions) -> Iterator[Finding]:
             continue
         i = int(unused[0])
         block = mesh.verts
+        weights = unused_weights_after(mesh, unused)
+        edits = drop_records(ctx.doc.source.data, mesh, verts=unused, weights=weights)
+        # unsafe: no triangle draws them, but the engine's static bounds (no anim playing) are computed
+        # from every bind-pose vert, so they may shrink
+        fix = Fix(f"Delete the {plural(unused.size, 'unused vert')} of mesh {mesh.index} (and the weights only they use)",
+                  safe=False, edits=tuple(edits)) if edits else None
         yield Finding(f"Mesh {mesh.index} has {unused.size} of {plural(nv, 'vert')} that no triangle uses "
                       f"(first: vert {i})",
-                      start=int(block.offsets[i]), token=block.TOKENS["index"], path=block.row_path(i))
+                      start=int(block.offsets[i]), token=block.TOKENS["index"], path=block.row_path(i), fix=fix)

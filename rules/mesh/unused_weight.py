@@ -8,7 +8,7 @@ many there are and the first one.
 Why it matters
 --------------
 The engine reads weights only through the verts' ranges, so an unreferenced weight is dead data.
-It is harmless to Doom 3 (engine-behaviour.md §2.3) but usually means an exporter dropped or
+It is harmless to Doom 3 (docs/engine.md §2.3) but usually means an exporter dropped or
 re-indexed verts (checklist M26).
 
 Example
@@ -67,6 +67,11 @@ mesh {
 	weight 2 0 1 ( 0 1 0 )
 }
 ```
+
+Fix
+---
+Safe. Deletes the weights no vert uses and renumbers the verts' weight ranges, the weight records
+and ``numweights``. No vertex reads them, so nothing the engine draws changes.
 """
 from __future__ import annotations
 
@@ -76,11 +81,12 @@ import numpy as np
 
 from rules._shared.mesh import meshes, weight_ranges
 from rules._shared.text import plural
-from rules.base import Finding, NoOptions, rule
+from rules._shared.mesh_edit import drop_records
+from rules.base import Finding, Fix, NoOptions, rule
 from rules.context import LintContext
 
 
-@rule(code="MD411", name="unused-weight", severity="info", targets=("md5mesh",),
+@rule(code="MD411", name="unused-weight", severity="info", targets=("md5mesh",), fix="sometimes",
       help="Remove the unused weights (renumbering the verts' weight ranges)")
 def check(ctx: LintContext, options: NoOptions) -> Iterator[Finding]:
     for mesh in meshes(ctx):
@@ -100,6 +106,11 @@ def check(ctx: LintContext, options: NoOptions) -> Iterator[Finding]:
             continue
         i = int(unused[0])
         block = mesh.weights
+        data = ctx.doc.source.data
+        edits = drop_records(data, mesh, weights=unused)
+        # safe: no vert reads these weights, so no vertex moves
+        fix = Fix(f"Delete the {plural(unused.size, 'unused weight')} of mesh {mesh.index}", safe=True,
+                  edits=tuple(edits)) if edits else None
         yield Finding(f"Mesh {mesh.index} has {unused.size} of {plural(nw, 'weight')} that no vert uses "
                       f"(first: weight {i})",
-                      start=int(block.offsets[i]), token=block.TOKENS["index"], path=block.row_path(i))
+                      start=int(block.offsets[i]), token=block.TOKENS["index"], path=block.row_path(i), fix=fix)

@@ -8,10 +8,10 @@ refuses, or negative, which it accepts and then mis-reads.
 Why it matters
 --------------
 ``idMD5Mesh::ParseMesh`` stops the load with the fatal ``Vertex without any joint weights.`` when
-a vert's weight count is 0 (engine-behaviour.md §2.2, checklist M17). A negative count passes that
+a vert's weight count is 0 (docs/engine.md §2.2, checklist M17). A negative count passes that
 test (it only checks ``== 0``) but breaks the weight-index bookkeeping of the whole mesh, so the
-following verts are skinned with the wrong weights (engine-behaviour.md §2.3). Keless-lineage
-Blender exporters write such verts when a vertex has no bone influence (engine-behaviour.md §9.3).
+following verts are skinned with the wrong weights (docs/engine.md §2.3). Keless-lineage
+Blender exporters write such verts when a vertex has no bone influence (docs/engine.md §9.3).
 
 Example
 -------

@@ -7,8 +7,8 @@ Reports every ``weight`` whose joint index is negative or not smaller than ``num
 Why it matters
 --------------
 ``idMD5Mesh::ParseMesh`` stops the load with the fatal ``Joint Index out of range(%d): %d``
-(engine-behaviour.md §2.2, checklist M19). assimp throws ``MD5MESH: Invalid bone index`` and
-vkQuake ``joint index out of bounds`` for the same file (engine-behaviour.md §7.2, §7.4).
+(docs/engine.md §2.2, checklist M19). assimp throws ``MD5MESH: Invalid bone index`` and
+vkQuake ``joint index out of bounds`` for the same file (docs/engine.md §7.2, §7.4).
 
 Example
 -------

@@ -10,9 +10,9 @@ Why it matters
 The Doom 3 mesh loader only prints the warning ``Vertices reference out of range weights in model
 (%d of %d weights).`` and then reads past the end of the weight array, and a negative
 ``startWeight`` is not checked at all: both read unrelated memory, which gives garbage vertex
-positions or a crash (engine-behaviour.md §2.2, §2.3, checklist M18). assimp throws
+positions or a crash (docs/engine.md §2.2, §2.3, checklist M18). assimp throws
 ``MD5MESH: Invalid weight index`` for the same file, and older assimp versions crashed on it
-(engine-behaviour.md §7.2, §7.3).
+(docs/engine.md §7.2, §7.3).
 
 Example
 -------

@@ -10,7 +10,7 @@ for the file; the REST service still answers with a report (never a 500).
 Why it matters
 --------------
 This is not an engine behaviour: it guards md5lint's promise that every input, however broken,
-gets a report (engine-behaviour.md §1.8 explains why the engine itself stops at the first load
+gets a report (docs/engine.md §1.8 explains why the engine itself stops at the first load
 error, which md5lint must never do). Without it a bug in one rule would lose every other finding,
 or turn a broken file into a silent pass.
 

@@ -22,7 +22,7 @@ not change the exit code.
 Why it matters
 --------------
 This is not an engine behaviour: it guards md5lint's promise that every input gets a report and
-that one bad input never hides the others (engine-behaviour.md §1.8 explains why the engine stops
+that one bad input never hides the others (docs/engine.md §1.8 explains why the engine stops
 at the first error, which md5lint must not do). Before, one unreadable file aborted the whole run,
 a folder it could not enter was skipped with "All checks passed", and a symlink to
 ``/proc/self/environ`` printed the environment into the report.

@@ -27,7 +27,7 @@ A suppression outlives the defect it was written for: once a file is fixed or re
 comment silently hides the next, possibly real, problem of that rule on that line. Reporting
 unused suppressions keeps them honest, like ruff's RUF100 or ESLint's
 ``--report-unused-disable-directives``. The engine itself never looks at these comments
-(engine-behaviour.md section 1: ``//`` comments are skipped by the lexer).
+(docs/engine.md §1: ``//`` comments are skipped by the lexer).
 
 Example
 -------

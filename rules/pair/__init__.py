@@ -1,4 +1,4 @@
-"""MD6xx: an md5anim checked against the md5mesh it is bound to (engine-behaviour.md §6.1, §5.5).
+"""MD6xx: an md5anim checked against the md5mesh it is bound to (docs/engine.md §6.1, §5.5).
 
 Pair rules run in one of two contexts (app/pairing.py decides the pairs, app/pipeline.py runs them):
 

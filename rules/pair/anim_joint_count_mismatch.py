@@ -8,7 +8,7 @@ Why it matters
 --------------
 When a modelDef binds an anim to a mesh, ``idMD5Anim::CheckModelHierarchy`` refuses it with
 ``Model '%s' has different # of joints than anim '%s'``: a drop error in Doom 3, dhewm3 and Quake 4
-(BFG only warns and then reads past the model's joints) (engine-behaviour.md §6.1, checklist X01).
+(BFG only warns and then reads past the model's joints) (docs/engine.md §6.1, checklist X01).
 
 Example
 -------

@@ -9,7 +9,7 @@ joints differ (a different skeleton), one diagnostic sums them up.
 Why it matters
 --------------
 ``CheckModelHierarchy`` compares the names in order, case-sensitively, and refuses the anim with
-``Model '%s''s joint names don't match anim '%s''s`` (a drop error; engine-behaviour.md §6.1,
+``Model '%s''s joint names don't match anim '%s''s`` (a drop error; docs/engine.md §6.1,
 checklist X02). Same names in another order are a mismatch too.
 
 Example

@@ -9,7 +9,7 @@ diagnostic sums them up.
 Why it matters
 --------------
 ``CheckModelHierarchy`` refuses the anim with ``Model '%s' has different joint hierarchy than
-anim '%s'`` (a drop error; engine-behaviour.md §6.1, checklist X03). The animator composes the
+anim '%s'`` (a drop error; docs/engine.md §6.1, checklist X03). The animator composes the
 anim's parent-relative joints down the mesh's parent list (§5.1), so a different hierarchy would
 put limbs in the wrong place.
 

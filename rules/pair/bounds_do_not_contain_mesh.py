@@ -2,7 +2,7 @@
 
 What it does
 ------------
-Skins the mesh with every frame's pose exactly as the engine does (engine-behaviour.md §5: the
+Skins the mesh with every frame's pose exactly as the engine does (docs/engine.md §5: the
 baseframe with the frame's components applied in flag-bit order, w recomputed from the mixed x, y,
 z, joints composed down the mesh's parent list, each vertex the bias-weighted sum of its weights'
 positions) and compares the result with that frame's ``bounds`` entry. A frame offends when the
@@ -25,7 +25,7 @@ clears most frames and vertices, and only the vertices it cannot clear are skinn
 
 Why it matters
 --------------
-The engine never checks the bounds (engine-behaviour.md §3.3). It uses them as the entity's render
+The engine never checks the bounds (docs/engine.md §3.3). It uses them as the entity's render
 bounds for view-frustum, portal-area and light-interaction culling (§5.5), so bounds that do not
 enclose the animated mesh make the model pop out of view, and lose its lighting and shadows, when
 the bounds leave the view. ``r_checkBounds`` applies the same containment test with ε = 1 unit
@@ -44,10 +44,20 @@ Use instead
 frame 12 bounds: ( -20 -15 0 ) ( 20 15 75 )   (re-export, or recompute the bounds from the skinned mesh)
 ```
 
+Fix
+---
+Safe. Moves each side of a frame's bounds that does not contain the skinned mesh out to the mesh
+(skinned in the engine's frame, as the check does), rounded outward in the file's number style, plus
+the ``fix_margin`` option (default 0). Sides that contained the mesh stay as written. Run ``md5lint
+check --fix`` on the mesh and its anims together (a folder pairs them), or on an anim alone: its
+mesh is found on disk.
+
 Options
 -------
 ``tolerance`` (default 1.0 unit, the engine's r_checkBounds ε): how far the skinned mesh may extend
 beyond a frame's bounds before the frame counts as offending.
+
+``fix_margin`` (default 0 units): how far beyond the skinned mesh ``--fix`` moves a side it extends.
 """
 from __future__ import annotations
 
@@ -58,7 +68,9 @@ from pydantic import BaseModel, ConfigDict, Field
 
 from rules._shared import skinning
 from rules._shared.tolerance import beyond
-from rules.base import Finding, rule
+from rules._shared.fixes import NumberStyle, replace_token
+from rules._shared.text import plural
+from rules.base import Finding, Fix, rule
 from rules.context import LintContext
 from rules.pair import joint_lists, mesh_name
 
@@ -68,6 +80,8 @@ class Options(BaseModel):
 
     tolerance: float = Field(default=1.0, ge=0, description="units the skinned mesh may extend beyond a "
                              "frame's bounds (the engine's r_checkBounds epsilon is 1)")
+    fix_margin: float = Field(default=0.0, ge=0, description="units added around the skinned mesh when "
+                              "--fix extends a frame's bounds")
 
 
 def _tree(ctx: LintContext):
@@ -102,7 +116,7 @@ def excess(ctx: LintContext, tolerance: float, naive: bool = False):
 
 
 @rule(code="MD604", name="bounds-do-not-contain-mesh", severity="warning", targets=("pair",),
-      options=Options,
+      options=Options, fix="always",
       help="Recompute the frame's bounds from the skinned mesh (md5lint check --fix does it)")
 def check(ctx: LintContext, options: Options) -> Iterator[Finding]:
     if ctx.mesh is None:
@@ -128,4 +142,25 @@ def check(ctx: LintContext, options: Options) -> Iterator[Finding]:
                   f"{amount:.4g} units beyond the bounds on {side} ({axis} reaches {reach:.6g}, bounds {field} "
                   f"{bound:.6g}); {frames.size} of {total} frames exceed their bounds by more than "
                   f"{options.tolerance:g} unit{'s' if options.tolerance != 1 else ''}",
-                  start=int(b.offsets[f]), token=b.TOKENS[field], path=b.row_path(int(f), field))
+                  start=int(b.offsets[f]), token=b.TOKENS[field], path=b.row_path(int(f), field),
+                  fix=_extend(ctx.doc.source.data, b, ex, bad, options.fix_margin))
+
+
+def _extend(data: bytes, b, ex: np.ndarray, bad: np.ndarray, margin: float) -> Fix:
+    """Move each side that does not contain the skinned mesh out to the mesh (plus ``margin``),
+    rounded outward in the file's number style. Safe: the sides that contained the mesh stay as
+    written, and the engine now culls with a box around what it draws."""
+    def edits():
+        style = NumberStyle.of(data, int(b.offsets[0]))
+        out = []
+        for f, k in zip(*np.nonzero(bad)):
+            field = b.FIELDS[k]
+            bound = float(b.values[f, k])
+            if k < 3:
+                text = style.floor(bound - float(ex[f, k]) - margin)
+            else:
+                text = style.ceil(bound + float(ex[f, k]) + margin)
+            out.append(replace_token(data, b.offsets[f], b.TOKENS[field], text))
+        return out
+    n = int(bad.any(axis=1).sum())
+    return Fix(f"Extend the bounds of {plural(n, 'frame')} to the skinned mesh", safe=True, edits=edits)

@@ -22,7 +22,7 @@ Changing a skeleton (renaming, adding, removing or re-parenting a joint) breaks 
 from the old rig, but those anims did not change, so a pre-commit hook, which checks only the
 staged files, would pass. The engine then refuses each of them at map load with ``Model has
 different # of joints than anim``, ``joint names don't match`` or ``different joint hierarchy``
-(a drop error in Doom 3, dhewm3 and Quake 4; engine-behaviour.md §6.1, checklist X01-X03).
+(a drop error in Doom 3, dhewm3 and Quake 4; docs/engine.md §6.1, checklist X01-X03).
 
 Example
 -------

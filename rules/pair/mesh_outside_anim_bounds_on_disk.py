@@ -13,7 +13,7 @@ the anim, the worst frame, the side and the amount. Anims that do not bind (MD60
 Why it matters
 --------------
 A mesh change that makes the model larger than the bounds its anims store makes the model pop out
-of view and lose its lighting and shadows when those bounds leave the view (engine-behaviour.md
+of view and lose its lighting and shadows when those bounds leave the view (docs/engine.md
 §5.5); the anims did not change, so checking only the staged mesh would not notice.
 
 Example

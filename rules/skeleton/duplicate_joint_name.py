@@ -9,8 +9,8 @@ Why it matters
 --------------
 Nothing in the loaders rejects duplicate names, but joint lookups (`GetJointHandle`) are
 case-insensitive and take the first match, so channels, attachments, AFs and frame commands
-silently bind to the first of the two joints (engine-behaviour.md §2.3, checklist M08). vkQuake
-rejects duplicate anim joints (engine-behaviour.md §7.4).
+silently bind to the first of the two joints (docs/engine.md §2.3, checklist M08). vkQuake
+rejects duplicate anim joints (docs/engine.md §7.4).
 
 Example
 -------

@@ -8,7 +8,7 @@ Why it matters
 --------------
 The loaders accept an empty name, but a joint without a name cannot be referred to from a .def
 (channels, attachments, frame commands) and is easily confused by tools that key joints by name;
-joint names are never checked by the engine (engine-behaviour.md §2.3, checklist M08).
+joint names are never checked by the engine (docs/engine.md §2.3, checklist M08).
 
 Example
 -------

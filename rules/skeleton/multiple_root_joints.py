@@ -9,7 +9,7 @@ Why it matters
 --------------
 The anim loader fails with `Animations may have only one root joint`, so such a mesh cannot be
 animated either. The mesh loader accepts extra roots, but the animator then indexes joint -1 for
-them: an out-of-bounds read (engine-behaviour.md §2.3, §3.2, checklist M06, A08).
+them: an out-of-bounds read (docs/engine.md §2.3, §3.2, checklist M06, A08).
 
 Example
 -------

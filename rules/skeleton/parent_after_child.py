@@ -12,7 +12,7 @@ The anim loader fails with `Invalid parent num: %d` when a parent is not earlier
 The mesh loader only rejects parents >= numJoints-1 (`Invalid parent for joint '%s'`); for other
 such parents it converts the joint to parent-relative space from a parent matrix not yet computed,
 so the bind pose is garbage, and the animator assumes parents come first
-(engine-behaviour.md §2.3, §3.2, checklist M05, A07).
+(docs/engine.md §2.3, §3.2, checklist M05, A07).
 
 Example
 -------

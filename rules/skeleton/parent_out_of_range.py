@@ -7,9 +7,9 @@ Reports every joint whose parent is smaller than -1 or not smaller than `numJoin
 Why it matters
 --------------
 The mesh loader fails with `Invalid parent for joint '%s'` for parents past the joint list, and
-the anim loader with `Invalid parent num: %d` (engine-behaviour.md §2.2, §3.2). A root written as
+the anim loader with `Invalid parent num: %d` (docs/engine.md §2.2, §3.2). A root written as
 -2 or lower passes the loaders but never matches a mesh, whose root always reports -1, and vkQuake
-rejects it (engine-behaviour.md §3.3, §7.4, checklist M07).
+rejects it (docs/engine.md §3.3, §7.4, checklist M07).
 
 Example
 -------

@@ -10,7 +10,7 @@ Why it matters
 --------------
 The anim loader fails with `Invalid parent num: %d` unless joint 0 has a negative parent, and the
 animator assumes joint 0 is the root ("first joint is always root"); a mesh whose joint 0 is not
-the root cannot be bound to any anim (engine-behaviour.md §2.3, §3.2, checklist M04, A06).
+the root cannot be bound to any anim (docs/engine.md §2.3, §3.2, checklist M04, A06).
 
 Example
 -------

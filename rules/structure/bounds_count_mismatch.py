@@ -9,7 +9,7 @@ Why it matters
 --------------
 The anim loader reads exactly numFrames `( min ) ( max )` bounds records and then expects `}`;
 too few fails with `expected '(' but found '}'` and too many at the extra `(`
-(engine-behaviour.md §1.6, checklist A15). Real exporters get this wrong (52 bounds for 50 frames).
+(docs/engine.md §1.6, checklist A15). Real exporters get this wrong (52 bounds for 50 frames).
 
 Example
 -------
@@ -67,23 +67,50 @@ frame 0 {
 	0
 }
 ```
+
+Fix
+---
+Safe. When the frames agree with the bounds, sets ``numFrames`` to that number; when the frames
+agree with ``numFrames`` and the bounds block has extra entries, deletes the extra entries (each on
+its own line). The engine refused the file either way. Missing bounds entries are not invented (a
+paired mesh could give them; use bounds-do-not-contain-mesh's fix after adding them).
 """
 from __future__ import annotations
 
 from typing import Iterator
 
+from dataclasses import replace
+
 from rules._shared.counts import count_mismatch
-from rules._shared.header import body_readable
-from rules.base import Finding, NoOptions, rule
+from rules._shared.fixes import line_of
+from rules._shared.header import body_readable, declared
+from rules.base import Edit, Finding, Fix, NoOptions, rule
 from rules.context import LintContext
 
 
-@rule(code="MD209", name="bounds-count-mismatch", severity="error", targets=("md5anim",),
+@rule(code="MD209", name="bounds-count-mismatch", severity="error", targets=("md5anim",), fix="sometimes",
       help="Give the bounds block one entry per frame")
 def check(ctx: LintContext, options: NoOptions) -> Iterator[Finding]:
     if not body_readable(ctx):
         return
     d = ctx.doc
-    if d.bounds is not None:
-        yield from count_mismatch(d.num_frames, "numFrames", d.bounds.offsets, "the bounds block",
-                                  ("entry", "entries"), d.bounds.row_path, minimum=1)
+    if d.bounds is None:
+        return
+    frames = len(d.frames) if d.frames is not None else None
+    for f in count_mismatch(d.num_frames, "numFrames", d.bounds.offsets, "the bounds block",
+                            ("entry", "entries"), d.bounds.row_path, minimum=1,
+                            fixable=frames is None or frames == len(d.bounds)):
+        n = declared(d.num_frames)
+        if f.fix is None and frames == n and len(d.bounds) > n:
+            f = replace(f, fix=_drop_extra(d.source.data, d.bounds, n))
+        yield f
+
+
+def _drop_extra(data: bytes, b, n: int) -> Fix | None:
+    """Delete the bounds entries past numFrames (safe: the frames agree with numFrames; the engine
+    refused the extra entries). Only entries alone on their lines are deleted."""
+    spans = [line_of(data, int(o)) for o in b.offsets[n:]]
+    if any(data[s:e].strip().count(b"(") != 2 for s, e in spans):
+        return None
+    return Fix(f"Delete the {len(spans)} bounds entries after frame {n - 1}", safe=True,
+               edits=tuple(Edit(s, e, b"") for s, e in spans))

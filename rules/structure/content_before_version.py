@@ -7,10 +7,10 @@ Reports anything but spaces and tabs before the ``MD5Version`` keyword at the st
 
 Why it matters
 --------------
-Doom 3 skips all of it (its lexer treats comments and whitespace alike, engine-behaviour.md §1.1,
+Doom 3 skips all of it (its lexer treats comments and whitespace alike, docs/engine.md §1.1,
 §1.2), so the file loads there. assimp does not: its parser requires ``MD5Version`` to be the first
 token of the file, with only spaces or tabs before it, and rejects the file with ``Invalid MD5
-file: MD5Version tag has not been found`` (engine-behaviour.md §7.1, §7.3, checklist H04). Tools
+file: MD5Version tag has not been found`` (docs/engine.md §7.1, §7.3, checklist H04). Tools
 built on assimp (Blender importers, asset viewers, converters) then cannot open the model.
 
 Example

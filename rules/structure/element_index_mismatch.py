@@ -8,7 +8,7 @@ from its position in the mesh (0, 1, 2 ...), with the number of misnumbered reco
 Why it matters
 --------------
 Doom 3 reads the number and throws it away, using records in file order, but assimp, vkQuake
-and libprimis store each record at the index it names (engine-behaviour.md §2.1, §7.1, checklist
+and libprimis store each record at the index it names (docs/engine.md §2.1, §7.1, checklist
 M16). A misnumbered file therefore shows different geometry in those loaders.
 
 Example
@@ -66,6 +66,11 @@ mesh {
 	weight 2 0 1 ( 0 1 0 )
 }
 ```
+
+Fix
+---
+Safe. Renumbers the records 0, 1, 2 ... in file order. The engine ignores these numbers, so it reads
+the file exactly as before; assimp, vkQuake and Cube 2, which index by them, now agree with it.
 """
 from __future__ import annotations
 
@@ -74,11 +79,12 @@ from typing import Iterator
 import numpy as np
 
 from rules._shared.header import body_readable
-from rules.base import Finding, NoOptions, rule
+from rules._shared.fixes import integer, replace_token
+from rules.base import Finding, Fix, NoOptions, rule
 from rules.context import LintContext
 
 
-@rule(code="MD206", name="element-index-mismatch", severity="warning", targets=("md5mesh",),
+@rule(code="MD206", name="element-index-mismatch", severity="warning", targets=("md5mesh",), fix="always",
       help="Renumber the records 0, 1, 2 ... in file order (other loaders index by this number)")
 def check(ctx: LintContext, options: NoOptions) -> Iterator[Finding]:
     if not body_readable(ctx):
@@ -95,4 +101,11 @@ def check(ctx: LintContext, options: NoOptions) -> Iterator[Finding]:
             more = f"; {bad.size} of {len(block)} {block.LAYOUT.keyword}s in this mesh are misnumbered" if bad.size > 1 else ""
             yield Finding(f"{block.LAYOUT.keyword.capitalize()} {i} of mesh {mesh.index} is numbered {int(idx[i])} "
                           f"(expected {i}){more}", start=int(block.offsets[i]), token=block.TOKENS["index"],
-                          path=block.row_path(i, "index"))
+                          path=block.row_path(i, "index"), fix=_renumber(ctx.doc.source.data, block, bad))
+
+
+def _renumber(data: bytes, block, rows) -> Fix:
+    """Number the records 0, 1, 2 ... (safe: the engine ignores these numbers)."""
+    kw = block.LAYOUT.keyword
+    return Fix(f"Renumber the {kw}s of {block.path.split('.')[0]} 0, 1, 2 ...", safe=True,
+               edits=lambda: [replace_token(data, block.offsets[i], block.TOKENS["index"], integer(i)) for i in rows])

@@ -9,10 +9,10 @@ Reports header values the loaders reject: in an md5anim `numFrames` or `numJoint
 Why it matters
 --------------
 The anim loader fails with `Invalid number of frames: %d`, `Invalid number of joints: %d` and
-`Invalid number of animated components: %d` (engine-behaviour.md §3.2, checklist A01, A02, A04).
+`Invalid number of animated components: %d` (docs/engine.md §3.2, checklist A01, A02, A04).
 The mesh loader fails with `Invalid size: %d` for negative mesh, triangle and weight counts and with
 `Invalid size: %s` for a negative vert count; it does not check numJoints, but a negative value
-crashes it and 0 fails at the first weight (engine-behaviour.md §2.2, §2.3, checklist M01, M02, M14).
+crashes it and 0 fails at the first weight (docs/engine.md §2.2, §2.3, checklist M01, M02, M14).
 
 Example
 -------

@@ -9,7 +9,7 @@ Why it matters
 --------------
 The anim loader rejects a negative rate with `Invalid frame rate: %d`, but lets 0 through and
 then computes the anim length as an integer division by the frame rate, which crashes the engine
-(engine-behaviour.md §3.2, §3.3, checklist A03).
+(docs/engine.md §3.2, §3.3, checklist A03).
 
 Example
 -------

@@ -8,7 +8,7 @@ Compares `numJoints` with the records of the `joints` block. Too few joints is r
 Why it matters
 --------------
 The mesh loader reads exactly numJoints joint records and then expects `}`, so any difference
-stops the load with `expected ... but found ...` (engine-behaviour.md §1.6, checklist M03).
+stops the load with `expected ... but found ...` (docs/engine.md §1.6, checklist M03).
 
 Example
 -------
@@ -66,6 +66,40 @@ mesh {
 	weight 2 0 1 ( 0 1 0 )
 }
 ```
+
+Fix
+---
+Safe. Sets ``numJoints`` to the number of joints in the block. The engine refused the file (it reads
+exactly numJoints joints and then expects ``}``); with the count fixed it reads every joint as
+written. Joints are never added or removed.
+
+The example, fixed:
+
+```md5mesh
+MD5Version 10
+commandline ""
+
+numJoints 1
+numMeshes 1
+
+joints {
+	"origin" -1 ( 0 0 0 ) ( 0 0 0 )
+}
+
+mesh {
+	shader "models/box"
+	numverts 3
+	vert 0 ( 0 0 ) 0 1
+	vert 1 ( 1 0 ) 1 1
+	vert 2 ( 0 1 ) 2 1
+	numtris 1
+	tri 0 0 2 1
+	numweights 3
+	weight 0 0 1 ( 0 0 0 )
+	weight 1 0 1 ( 1 0 0 )
+	weight 2 0 1 ( 0 1 0 )
+}
+```
 """
 from __future__ import annotations
 
@@ -77,7 +111,7 @@ from rules.base import Finding, NoOptions, rule
 from rules.context import LintContext
 
 
-@rule(code="MD201", name="joint-count-mismatch", severity="error", targets=("md5mesh",),
+@rule(code="MD201", name="joint-count-mismatch", severity="error", targets=("md5mesh",), fix="sometimes",
       help="Set numJoints to the number of joints in the joints block")
 def check(ctx: LintContext, options: NoOptions) -> Iterator[Finding]:
     if not body_readable(ctx):

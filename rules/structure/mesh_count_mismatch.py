@@ -9,7 +9,7 @@ Why it matters
 --------------
 The loader reads exactly numMeshes mesh blocks: a missing one fails with
 `couldn't find expected 'mesh'`, while blocks after the last expected one are never read, so the
-extra meshes silently do not exist in the game (engine-behaviour.md §1.6, checklist M12).
+extra meshes silently do not exist in the game (docs/engine.md §1.6, checklist M12).
 
 Example
 -------
@@ -66,6 +66,12 @@ mesh {
 	weight 2 0 1 ( 0 1 0 )
 }
 ```
+
+Fix
+---
+Safe when mesh blocks are missing (the engine refused the file); unsafe when there are extra mesh
+blocks: the engine ignores those today, and raising ``numMeshes`` makes it draw them. Sets
+``numMeshes`` to the mesh blocks in the file.
 """
 from __future__ import annotations
 
@@ -79,7 +85,7 @@ from rules.base import Finding, NoOptions, rule
 from rules.context import LintContext
 
 
-@rule(code="MD202", name="mesh-count-mismatch", severity="error", targets=("md5mesh",),
+@rule(code="MD202", name="mesh-count-mismatch", severity="error", targets=("md5mesh",), fix="sometimes",
       help="Set numMeshes to the number of mesh blocks")
 def check(ctx: LintContext, options: NoOptions) -> Iterator[Finding]:
     if not body_readable(ctx):

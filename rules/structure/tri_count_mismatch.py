@@ -10,7 +10,7 @@ Why it matters
 The mesh loader reads exactly numtris `tri` records and then expects the next keyword, so a
 difference stops the load, for example with `expected 'tri' but found ...` or
 `expected 'numweights' but found 'tri'`
-(engine-behaviour.md §1.6, checklist M15).
+(docs/engine.md §1.6, checklist M15).
 
 Example
 -------
@@ -67,6 +67,11 @@ mesh {
 	weight 2 0 1 ( 0 1 0 )
 }
 ```
+
+Fix
+---
+Safe. Sets ``numtris`` to the tri records of the mesh. The engine refused the file; with the count
+fixed it reads every tri as written.
 """
 from __future__ import annotations
 
@@ -78,7 +83,7 @@ from rules.base import Finding, NoOptions, rule
 from rules.context import LintContext
 
 
-@rule(code="MD204", name="tri-count-mismatch", severity="error", targets=("md5mesh",),
+@rule(code="MD204", name="tri-count-mismatch", severity="error", targets=("md5mesh",), fix="sometimes",
       help="Set numtris to the number of tri records of the mesh")
 def check(ctx: LintContext, options: NoOptions) -> Iterator[Finding]:
     if not body_readable(ctx):

@@ -10,8 +10,8 @@ instead of a cascade.
 Why it matters
 --------------
 The engine fails with `Invalid version %d.  Should be version %d` for any version but 10
-(engine-behaviour.md §2.2, §3.2, §6.2); the alpha and extension layouts differ throughout
-(engine-behaviour.md §8, checklist H02).
+(docs/engine.md §2.2, §3.2, §6.2); the alpha and extension layouts differ throughout
+(docs/engine.md §8, checklist H02).
 
 Example
 -------

@@ -10,7 +10,7 @@ Why it matters
 The mesh loader reads exactly numverts `vert` records and then expects the next keyword, so a
 difference stops the load, for example with `expected 'vert' but found ...` or
 `expected 'numtris' but found 'vert'`
-(engine-behaviour.md §1.6, checklist M15).
+(docs/engine.md §1.6, checklist M15).
 
 Example
 -------
@@ -67,6 +67,12 @@ mesh {
 	weight 2 0 1 ( 0 1 0 )
 }
 ```
+
+Fix
+---
+Safe. Sets ``numverts`` to the vert records of the mesh. The engine refused the file (it reads
+exactly numverts verts and then expects ``numtris``); with the count fixed it reads every vert as
+written.
 """
 from __future__ import annotations
 
@@ -78,7 +84,7 @@ from rules.base import Finding, NoOptions, rule
 from rules.context import LintContext
 
 
-@rule(code="MD203", name="vert-count-mismatch", severity="error", targets=("md5mesh",),
+@rule(code="MD203", name="vert-count-mismatch", severity="error", targets=("md5mesh",), fix="sometimes",
       help="Set numverts to the number of vert records of the mesh")
 def check(ctx: LintContext, options: NoOptions) -> Iterator[Finding]:
     if not body_readable(ctx):

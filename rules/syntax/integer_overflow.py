@@ -8,7 +8,7 @@ any field of any format, and says the value the engine reads instead.
 Why it matters
 --------------
 idLexer accumulates an integer token's digits in an unsigned long and ``ParseInt`` casts it to a
-32-bit ``int`` (``idToken::NumberValue``, ``idToken::GetIntValue``; engine-behaviour.md §1.5): only
+32-bit ``int`` (``idToken::NumberValue``, ``idToken::GetIntValue``; docs/engine.md §1.5): only
 the low 32 bits count. So ``4294967297`` reads as 1 and ``2147483648`` as -2147483648. A count or
 index written that way is silently another number: a huge count becomes negative (the engine
 refuses the file, reported by the count rules with the value the engine reads) or small (records

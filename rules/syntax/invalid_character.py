@@ -8,8 +8,8 @@ Reports bytes that cannot start any token outside a string, such as `@`, a backt
 Why it matters
 --------------
 idLexer fails with the fatal `unknown punctuation %c` on a byte that is not in its punctuation
-table (engine-behaviour.md §1.3), and a NUL byte ends the script, so every later expectation fails
-(engine-behaviour.md §1.1, checklist L01, L12).
+table (docs/engine.md §1.3), and a NUL byte ends the script, so every later expectation fails
+(docs/engine.md §1.1, checklist L01, L12).
 
 Example
 -------

@@ -11,8 +11,8 @@ Why it matters
 Without `LEXFL_ALLOWFLOATEXCEPTIONS` idLexer makes every non-finite value a load error; `+5` fails
 with `expected float value, found '+'`; an uppercase `E` is not an exponent, so `1.5E-05` lexes
 as `1.5 E - 05` and the next ParseFloat fails; a decimal comma splits the number and fails the same
-way (engine-behaviour.md §1.5, checklist L02-L05). assimp accepts all of these, so a file that
-loads there is no proof (engine-behaviour.md §7.3).
+way (docs/engine.md §1.5, checklist L02-L05). assimp accepts all of these, so a file that
+loads there is no proof (docs/engine.md §7.3).
 
 Example
 -------

@@ -9,7 +9,7 @@ has only the small text file that points to it. Nothing else is checked in such 
 Why it matters
 --------------
 The engine reads the pointer as MD5 text and fails at once (``expected 'MD5Version'``,
-engine-behaviour.md §2.2, §1.6). The real model is missing from the checkout: CI checkouts and
+docs/engine.md §2.2, §1.6). The real model is missing from the checkout: CI checkouts and
 clones without Git LFS installed get pointers. Fetch the files (``git lfs install`` then ``git lfs
 pull``, or ``lfs: true`` in actions/checkout) before checking them.
 

@@ -7,7 +7,7 @@ Reports a `/*` that appears inside a `/* ... */` comment.
 Why it matters
 --------------
 Comments do not nest: the first `*/` ends the comment, so whatever follows the inner comment's
-end is read as content. idLexer prints the warning `nested comment` (engine-behaviour.md §1.2,
+end is read as content. idLexer prints the warning `nested comment` (docs/engine.md §1.2,
 checklist L11).
 
 Example

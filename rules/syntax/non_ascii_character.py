@@ -9,7 +9,7 @@ Why it matters
 --------------
 On signed-char builds idLexer skips such bytes as whitespace, on others they are an
 `unknown punctuation` error, and assimp rejects a byte-order mark before `MD5Version`
-(engine-behaviour.md §1.1, checklist L13). The file is portable only without them.
+(docs/engine.md §1.1, checklist L13). The file is portable only without them.
 
 Example
 -------

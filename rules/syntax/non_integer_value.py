@@ -12,7 +12,7 @@ Why it matters
 --------------
 idLexer's ParseInt does not reject float tokens, so the engine silently truncates the value
 toward zero: `numverts 3.9` reads as 3 and a triangle corner `2.5` as vertex 2
-(engine-behaviour.md §1.5, checklist L07). The file then means something other than what it says.
+(docs/engine.md §1.5, checklist L07). The file then means something other than what it says.
 A negative non-integer is a load error instead, reported as invalid-number.
 
 Example

@@ -9,7 +9,7 @@ Why it matters
 --------------
 The md5mesh lexer is created without `LEXFL_NOSTRINGCONCAT`, so `"models/" "box"` is the one
 token `models/box`; the md5anim and md5camera lexers keep them apart, and other loaders read two
-tokens (engine-behaviour.md §1.4, checklist L15). The result is rarely what the writer meant.
+tokens (docs/engine.md §1.4, checklist L15). The result is rarely what the writer meant.
 
 Example
 -------

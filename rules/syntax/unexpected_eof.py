@@ -8,8 +8,8 @@ block, or a block whose closing brace is missing at the end of the file.
 Why it matters
 --------------
 Running out of input is fatal for the engine: it stops with `couldn't find expected '<kw>'` or
-`couldn't read expected ...` (engine-behaviour.md §1.6), and an empty file fails with
-`couldn't find expected 'MD5Version'` (engine-behaviour.md §2.2).
+`couldn't read expected ...` (docs/engine.md §1.6), and an empty file fails with
+`couldn't find expected 'MD5Version'` (docs/engine.md §2.2).
 
 Example
 -------

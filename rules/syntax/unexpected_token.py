@@ -11,8 +11,8 @@ Why it matters
 --------------
 The md5mesh, md5anim and md5camera loaders are strict recursive-descent readers with no optional
 sections; any token out of place stops the load with the fatal `expected '<kw>' but found '<tok>'`
-(engine-behaviour.md §1.6). Keywords are matched case-sensitively, so `numjoints` is not
-`numJoints` (engine-behaviour.md §1.3).
+(docs/engine.md §1.6). Keywords are matched case-sensitively, so `numjoints` is not
+`numJoints` (docs/engine.md §1.3).
 
 Example
 -------

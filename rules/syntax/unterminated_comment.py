@@ -7,7 +7,7 @@ Reports a block comment that is still open at the end of the file.
 Why it matters
 --------------
 An unterminated `/*` silently swallows the rest of the file, and the engine then fails at its
-next expectation (engine-behaviour.md §1.2, checklist L11). Even after the last block, where the
+next expectation (docs/engine.md §1.2, checklist L11). Even after the last block, where the
 engine has stopped reading, it is a latent defect: any edit that adds content after it breaks the
 file.
 

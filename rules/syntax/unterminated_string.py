@@ -7,7 +7,7 @@ Reports a `"` that is not closed on the same line.
 Why it matters
 --------------
 idLexer fails with the fatal `newline inside string` when a string reaches the end of its line,
-and with `missing trailing quote` when it reaches the end of the file (engine-behaviour.md §1.4).
+and with `missing trailing quote` when it reaches the end of the file (docs/engine.md §1.4).
 
 Example
 -------
