@@ -101,6 +101,7 @@ class RowBlock(BaseModel):
     offsets: Array
     start: int = 0   # byte offset of the block's opening keyword or brace
     end: int = 0     # byte offset just after the block
+    complete: bool = True   # False when the file ends (or a comment never closes) before the block does
 
     def __init_subclass__(cls, **kw):
         super().__init_subclass__(**kw)
@@ -214,6 +215,7 @@ class FrameBlock(BaseModel):
     starts: Array
     values: Array
     brace_offsets: Array
+    complete: bool = True   # False when the file ends before numFrames frames (or inside the last one)
 
     @model_validator(mode="after")
     def _check(self):

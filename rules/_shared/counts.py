@@ -18,7 +18,7 @@ from schemas.blocks import Scalar
 def count_mismatch(count: Scalar | None, count_path: str, offsets: np.ndarray, holder: str,
                    noun: tuple[str, str], path_of: Callable[[int], str], *,
                    extra_severity: str | None = None, extra_note: str = "",
-                   minimum: int = 0, fixable: bool = True) -> Iterator[Finding]:
+                   minimum: int = 0, fixable: bool = True, complete: bool = True) -> Iterator[Finding]:
     """Findings for a declared ``count`` against the records at ``offsets``.
 
     ``holder`` names where the records are ("the joints block", "mesh 0"), ``noun`` the record in
@@ -26,11 +26,12 @@ def count_mismatch(count: Scalar | None, count_path: str, offsets: np.ndarray, h
     "too many" where the engine ignores the extras. A count below ``minimum`` is left to
     header-value-out-of-range (the engine refuses it before reading any record). ``fixable``: the
     count can be set to the records present (False when another block shares the count and does not
-    agree).
+    agree). ``complete``: False when the file ends inside the block, so that missing records are
+    the reader's unexpected-eof, not a count mismatch as well.
     """
     n = declared(count)
     present = int(len(offsets))
-    if n is None or n < minimum or n == present:
+    if n is None or n < minimum or n == present or (present < n and not complete):
         return
     name = count_path.rsplit(".", 1)[-1]
     has = f"{holder} has {present} {noun[0] if present == 1 else noun[1]}"

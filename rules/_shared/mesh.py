@@ -84,3 +84,22 @@ def weight_joints(ctx, mesh: Mesh) -> tuple[np.ndarray, np.ndarray]:
 
 def meshes(ctx) -> list[Mesh]:
     return list(getattr(ctx.doc, "meshes", None) or [])
+
+
+def missing(block, declared) -> bool:
+    """Records of ``block`` are missing: the file ended (or a comment never closed) in it, or it
+    holds fewer records than its count says. Rules that relate other records to these then stay
+    quiet about what only restates that (the reader's or the count rule's diagnostic says it)."""
+    from rules._shared.header import declared as engine_count
+    n = engine_count(declared)
+    return not block.complete or (n is not None and n > len(block))
+
+
+def known_count(block, declared) -> int | None:
+    """How many records ``block`` should hold: its count when records are missing, else the records;
+    None when records are missing and the count is unknown (the file ended before it)."""
+    from rules._shared.header import declared as engine_count
+    n = engine_count(declared)
+    if not missing(block, declared):
+        return len(block)
+    return max(len(block), n) if n is not None else None

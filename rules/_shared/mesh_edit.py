@@ -12,6 +12,7 @@ import numpy as np
 
 from rules._shared.fixes import integer, line_of, replace_scalar, replace_token
 from rules.base import Edit
+from schemas.blocks import engine_ints
 from schemas.lexer import locate_token
 
 
@@ -100,7 +101,7 @@ def _remap_corners(data: bytes, mesh, v_drop, t_drop, edits: list[Edit]) -> bool
     new = _new_positions(len(mesh.verts), v_drop)
     keep = np.ones(len(t), bool)
     keep[t_drop] = False
-    corners = t.cols("v0", "v1", "v2").astype(np.int64)
+    corners = engine_ints(t.cols("v0", "v1", "v2"))
     for i in np.flatnonzero(keep).tolist():
         for k, field in enumerate(("v0", "v1", "v2")):
             c = int(corners[i, k])
@@ -116,8 +117,8 @@ def orphans(mesh, drop_tris) -> tuple[np.ndarray, np.ndarray]:
     verts that no tri used before are not counted (they are unused-vertex's)."""
     t = mesh.tris
     nv, nw = len(mesh.verts), len(mesh.weights)
-    c = t.cols("v0", "v1", "v2").astype(np.int64)
-    ok = ((c >= 0) & (c < nv)).all(axis=1)
+    c = engine_ints(t.cols("v0", "v1", "v2"))
+    ok = ((c >= 0) & (c < nv)).all(axis=1) & np.isfinite(t.cols("v0", "v1", "v2")).all(axis=1)
     keep = np.ones(len(t), bool)
     keep[np.asarray(list(drop_tris), np.int64)] = False
     before = np.bincount(c[ok].ravel(), minlength=nv)[:nv] > 0

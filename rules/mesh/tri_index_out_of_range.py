@@ -78,7 +78,7 @@ from typing import Iterator
 
 import numpy as np
 
-from rules._shared.mesh import meshes, tri_corners
+from rules._shared.mesh import known_count, meshes, tri_corners
 from rules._shared.text import plural
 from rules.base import Finding, NoOptions, rule
 from rules.context import LintContext
@@ -91,7 +91,9 @@ _FIELDS = ("v0", "v1", "v2")
 def check(ctx: LintContext, options: NoOptions) -> Iterator[Finding]:
     for mesh in meshes(ctx):
         corners, readable = tri_corners(ctx, mesh)
-        nv = len(mesh.verts)
+        nv = known_count(mesh.verts, mesh.num_verts)   # verts missing from the file: judge by numverts
+        if nv is None:
+            continue
         valid = f"valid 0..{nv - 1}" if nv else "the mesh has no verts"
         block = mesh.tris
         rows, cols = np.nonzero(readable & ((corners < 0) | (corners >= nv)))

@@ -82,7 +82,7 @@ from typing import Iterator
 
 import numpy as np
 
-from rules._shared.mesh import meshes, tri_corners
+from rules._shared.mesh import meshes, missing, tri_corners
 from rules._shared.text import plural
 from rules._shared.mesh_edit import drop_records, unused_weights_after
 from rules.base import Finding, Fix, NoOptions, rule
@@ -93,6 +93,8 @@ from rules.context import LintContext
       help="Remove the unused verts, or use them in a triangle")
 def check(ctx: LintContext, options: NoOptions) -> Iterator[Finding]:
     for mesh in meshes(ctx):
+        if missing(mesh.tris, mesh.num_tris):
+            continue    # tris are missing: their verts look unused only because of that
         nv = len(mesh.verts)
         if not nv or not len(mesh.tris):
             continue   # an empty mesh is empty-mesh's business

@@ -79,7 +79,7 @@ from typing import Iterator
 
 import numpy as np
 
-from rules._shared.mesh import meshes, weight_ranges
+from rules._shared.mesh import meshes, missing, weight_ranges
 from rules._shared.text import plural
 from rules._shared.mesh_edit import drop_records
 from rules.base import Finding, Fix, NoOptions, rule
@@ -90,6 +90,8 @@ from rules.context import LintContext
       help="Remove the unused weights (renumbering the verts' weight ranges)")
 def check(ctx: LintContext, options: NoOptions) -> Iterator[Finding]:
     for mesh in meshes(ctx):
+        if missing(mesh.verts, mesh.num_verts):
+            continue    # verts are missing: their weights look unused only because of that
         wr = weight_ranges(ctx, mesh)
         nw = wr.num_weights
         if not nw or not len(wr.start):

@@ -76,7 +76,7 @@ from typing import Iterator
 
 import numpy as np
 
-from rules._shared.mesh import meshes, weight_ranges
+from rules._shared.mesh import known_count, meshes, weight_ranges
 from rules._shared.text import plural
 from rules.base import Finding, NoOptions, rule
 from rules.context import LintContext
@@ -88,15 +88,21 @@ def check(ctx: LintContext, options: NoOptions) -> Iterator[Finding]:
     for mesh in meshes(ctx):
         wr = weight_ranges(ctx, mesh)
         block = mesh.verts
-        for i in np.flatnonzero(wr.readable & ~wr.in_bounds):
+        # weights missing from the file (it ends inside them, or fewer than numweights): judge the
+        # ranges against numweights, so that the missing weights are reported once, not per vert
+        nw = known_count(mesh.weights, mesh.num_weights)
+        if nw is None:
+            continue    # the file ends before the weights: nothing to judge the ranges by
+        beyond = wr.readable & ((wr.start < 0) | (wr.start + np.maximum(wr.count, 0) > nw))
+        for i in np.flatnonzero(beyond):
             s, n = int(wr.start[i]), int(wr.count[i])
             if s < 0:
                 msg = f"Vert {i} of mesh {mesh.index} has a negative startWeight ({s} < 0)"
             elif n <= 0:
                 msg = (f"Vert {i} of mesh {mesh.index} has startWeight {s} past the end of the mesh's "
-                       f"{plural(wr.num_weights, 'weight')} ({s} > {wr.num_weights})")
+                       f"{plural(nw, 'weight')} ({s} > {nw})")
             else:
                 msg = (f"Vert {i} of mesh {mesh.index} uses weights {s}..{s + n - 1} but the mesh has "
-                       f"{plural(wr.num_weights, 'weight')} (startWeight {s} + count {n} > {wr.num_weights})")
+                       f"{plural(nw, 'weight')} (startWeight {s} + count {n} > {nw})")
             yield Finding(msg, start=int(block.offsets[i]), token=block.TOKENS["start"],
                           path=block.row_path(int(i), "start"))

@@ -124,7 +124,7 @@ from typing import Iterator
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field
 
-from rules._shared.mesh import bias_sums, meshes, weight_ranges
+from rules._shared.mesh import bias_sums, meshes, missing, weight_ranges
 from rules._shared.tolerance import beyond
 from rules._shared.fixes import NumberStyle, normalised_biases, replace_token
 from rules.base import Finding, Fix, rule
@@ -143,6 +143,8 @@ class Options(BaseModel):
       help="Renormalise the vert's weights so their biases sum to 1")
 def check(ctx: LintContext, options: Options) -> Iterator[Finding]:
     for mesh in meshes(ctx):
+        if missing(mesh.weights, mesh.num_weights):
+            continue    # the verts' ranges no longer line up with the weights: the count rule says why
         sums = bias_sums(ctx, mesh)
         with np.errstate(invalid="ignore"):
             bad = beyond(np.abs(sums - 1.0), options.tolerance)   # NaN (invalid range) compares false

@@ -3,7 +3,8 @@
 What it does
 ------------
 Compares `numFrames` with the records of the `bounds` block. Too few entries is reported at
-`numFrames`, too many at the first extra entry.
+`numFrames`, too many at the first extra entry. When the frames agree with the bounds, only
+`numFrames` is wrong: frame-count-mismatch reports that once (and fixes it).
 
 Why it matters
 --------------
@@ -70,10 +71,9 @@ frame 0 {
 
 Fix
 ---
-Safe. When the frames agree with the bounds, sets ``numFrames`` to that number; when the frames
-agree with ``numFrames`` and the bounds block has extra entries, deletes the extra entries (each on
-its own line). The engine refused the file either way. Missing bounds entries are not invented (a
-paired mesh could give them; use bounds-do-not-contain-mesh's fix after adding them).
+Safe. When the frames agree with ``numFrames`` and the bounds block has extra entries, deletes the
+extra entries (each on its own line): the engine refused the file. Missing bounds entries are not
+invented (a paired mesh could give them; add them, then use bounds-do-not-contain-mesh's fix).
 """
 from __future__ import annotations
 
@@ -97,9 +97,11 @@ def check(ctx: LintContext, options: NoOptions) -> Iterator[Finding]:
     if d.bounds is None:
         return
     frames = len(d.frames) if d.frames is not None else None
+    if frames is not None and frames == len(d.bounds) and d.frames.complete:
+        return          # the frames agree with the bounds: numFrames is wrong (frame-count-mismatch says so)
     for f in count_mismatch(d.num_frames, "numFrames", d.bounds.offsets, "the bounds block",
-                            ("entry", "entries"), d.bounds.row_path, minimum=1,
-                            fixable=frames is None or frames == len(d.bounds)):
+                            ("entry", "entries"), d.bounds.row_path, minimum=1, fixable=False,
+                                  complete=d.bounds.complete):
         n = declared(d.num_frames)
         if f.fix is None and frames == n and len(d.bounds) > n:
             f = replace(f, fix=_drop_extra(d.source.data, d.bounds, n))

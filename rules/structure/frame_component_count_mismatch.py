@@ -164,6 +164,8 @@ def check(ctx: LintContext, options: NoOptions) -> Iterator[Finding]:
     if d.frames is None or nac is None or nac < 0 or not body_readable(ctx):
         return
     n = engine_frames(d)
+    if not d.frames.complete and n == len(d.frames):
+        n -= 1          # the file ends inside the last frame: unexpected-eof says so
     counts = d.frames.counts[:n]
     bad = np.flatnonzero(counts != nac)
     if not bad.size:

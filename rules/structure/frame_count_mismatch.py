@@ -155,4 +155,5 @@ def check(ctx: LintContext, options: NoOptions) -> Iterator[Finding]:
         yield from count_mismatch(d.num_frames, "numFrames", d.frames.offsets, "the file", ("frame", "frames"),
                                   lambda i: f"frames[{i}]", extra_severity="warning",
                                   extra_note="; the engine ignores the extra frames", minimum=1,
-                                  fixable=d.bounds is None or len(d.bounds) == len(d.frames))
+                                  fixable=d.bounds is None or len(d.bounds) == len(d.frames),
+                                  complete=d.frames.complete)

@@ -150,4 +150,5 @@ def check(ctx: LintContext, options: NoOptions) -> Iterator[Finding]:
     if d.hierarchy is not None:
         yield from count_mismatch(d.num_joints, "numJoints", d.hierarchy.offsets, "the hierarchy block",
                                   ("joint", "joints"), d.hierarchy.row_path, minimum=1,
-                                  fixable=d.baseframe is None or len(d.baseframe) == len(d.hierarchy))
+                                  fixable=d.baseframe is None or len(d.baseframe) == len(d.hierarchy),
+                                  complete=d.hierarchy.complete)

@@ -119,4 +119,5 @@ def check(ctx: LintContext, options: NoOptions) -> Iterator[Finding]:
     d = ctx.doc
     if d.joints is not None:
         yield from count_mismatch(d.num_joints, "numJoints", d.joints.offsets, "the joints block",
-                                  ("joint", "joints"), d.joints.row_path, minimum=1)
+                                  ("joint", "joints"), d.joints.row_path, minimum=1,
+                                  complete=d.joints.complete)

@@ -92,6 +92,8 @@ def check(ctx: LintContext, options: NoOptions) -> Iterator[Finding]:
         return
     d = ctx.doc
     offsets = np.array([m.offset for m in d.meshes], dtype=np.int64)
+    last = d.meshes[-1] if d.meshes else None
+    complete = last is None or all(b.complete for b in (last.verts, last.tris, last.weights))
     yield from count_mismatch(d.num_meshes, "numMeshes", offsets, "the file", ("mesh", "meshes"),
                               lambda i: f"meshes[{i}]", extra_severity="warning",
-                              extra_note="; the engine ignores the extra meshes")
+                              extra_note="; the engine ignores the extra meshes", complete=complete)

@@ -91,4 +91,5 @@ def check(ctx: LintContext, options: NoOptions) -> Iterator[Finding]:
     for mesh in ctx.doc.meshes:
         block = mesh.tris
         yield from count_mismatch(mesh.num_tris, f"meshes[{mesh.index}].numtris", block.offsets,
-                                  f"mesh {mesh.index}", ("tri", "tris"), block.row_path)
+                                  f"mesh {mesh.index}", ("tri", "tris"), block.row_path,
+                                  complete=block.complete)

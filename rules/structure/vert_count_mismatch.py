@@ -92,4 +92,5 @@ def check(ctx: LintContext, options: NoOptions) -> Iterator[Finding]:
     for mesh in ctx.doc.meshes:
         block = mesh.verts
         yield from count_mismatch(mesh.num_verts, f"meshes[{mesh.index}].numverts", block.offsets,
-                                  f"mesh {mesh.index}", ("vert", "verts"), block.row_path)
+                                  f"mesh {mesh.index}", ("vert", "verts"), block.row_path,
+                                  complete=block.complete)

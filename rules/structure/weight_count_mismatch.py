@@ -91,4 +91,5 @@ def check(ctx: LintContext, options: NoOptions) -> Iterator[Finding]:
     for mesh in ctx.doc.meshes:
         block = mesh.weights
         yield from count_mismatch(mesh.num_weights, f"meshes[{mesh.index}].numweights", block.offsets,
-                                  f"mesh {mesh.index}", ("weight", "weights"), block.row_path)
+                                  f"mesh {mesh.index}", ("weight", "weights"), block.row_path,
+                                  complete=block.complete)

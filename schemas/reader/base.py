@@ -14,6 +14,7 @@ token parser. ``mode`` chooses: ``auto`` (the fast path for sections of ``FAST_M
 """
 from __future__ import annotations
 
+import re
 from typing import Callable
 
 import numpy as np
@@ -54,6 +55,7 @@ class Reader:
         self.eof_reported = False
         self.required_end = 0      # end of the last token the grammar required
         self.declared_frames: int | None = None
+        self.within: tuple[str, str, int | None] | None = None   # (block, record noun, declared count) being read
         self.counts: dict[str, int] = {}
         self.last_over: dict[str, tuple[int, int]] = {}
 
@@ -96,16 +98,35 @@ class Reader:
         text = t.text if len(t.text) <= 40 else t.text[:37] + "..."
         return f'"{text}"' if t.kind == STR else f"'{text}'"
 
-    def unexpected(self, expected: str, path: str = "") -> None:
+    def unexpected(self, expected: str, path: str = "", inside: str | None = None) -> None:
+        """Report the token that is not ``expected``; at the end of the file, once, where it ends
+        (``inside``: which block and how much of it was read, e.g. "frame 12 of 50")."""
         t = self.tok
         if t.kind == EOF:
             if not self.eof_reported:
                 self.eof_reported = True
-                what = "the file is empty" if not self.data.strip(b" \t\r\n\x00") else "the file ends"
-                self.issue(R.UNEXPECTED_EOF, f"{what} where {expected} was expected", max(0, len(self.data) - 1),
-                           len(self.data), path)
+                inside = inside or self._within(path)
+                if not self.data.strip(b" \t\r\n\x00"):
+                    msg = f"the file is empty where {expected} was expected"
+                elif inside:
+                    msg = f"the file ends inside {inside} (where {expected} was expected)"
+                else:
+                    msg = f"the file ends where {expected} was expected"
+                self.issue(R.UNEXPECTED_EOF, msg, max(0, len(self.data) - 1), len(self.data), path)
             return
         self.issue(R.UNEXPECTED_TOKEN, f"expected {expected}, found {self.describe(t)}", t.start, t.end, path)
+
+    def _within(self, path: str) -> str | None:
+        """Where the file ends, from the block being read and the record's path: "weight 3 of 12
+        of mesh 0", "the joints block"."""
+        if self.within is None:
+            return None
+        block, noun, declared = self.within
+        m = re.search(r"\[(\d+)\]$", path)
+        if m is None:
+            return block
+        of = f" of {declared}" if declared is not None else ""
+        return f"{noun} {m.group(1)}{of} in {block}"
 
     def at_eof(self) -> bool:
         return self.tok.kind == EOF
