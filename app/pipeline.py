@@ -111,7 +111,7 @@ def _pair(plan: Plan, work: list[_File], mesh: str | None) -> None:
 def _suppress(plan: Plan, w: _File) -> None:
     if plan.inline_suppressions:
         from app import suppressions
-        w.diagnostics, n = suppressions.apply(w.diagnostics, w.doc, plan.rc)
+        w.diagnostics, n = suppressions.apply(w.diagnostics, w.doc, plan.rc, w.omitted)
         w.suppressed += n
     ignored = plan.ignored_for(w.path)
     if ignored:

@@ -9,6 +9,7 @@ is reported as MD901 unused-suppression (when that rule is enabled), at the entr
 from __future__ import annotations
 
 import re
+from collections import Counter
 from dataclasses import dataclass, field
 
 from schemas.report import Diagnostic
@@ -70,9 +71,29 @@ def _line_end(data: bytes, start: int) -> int:
     return len(data) if end < 0 else end
 
 
-def apply(diagnostics: list[Diagnostic], doc, rc) -> tuple[list[Diagnostic], int]:
+class _Index:
+    """The valid entries of some directives, grouped by selector, and which groups match a rule code:
+    each distinct selector is matched against each distinct code once, so the cost is linear in
+    the entries plus the diagnostics (never entries x diagnostics)."""
+
+    def __init__(self, entries, valid):
+        self.groups: dict[str, list[Entry]] = {}
+        for e in entries:
+            if valid(e.selector):
+                self.groups.setdefault(e.selector, []).append(e)
+        self._by_code: dict[str, list[list[Entry]]] = {}
+
+    def matching(self, code: str, rule_name: str) -> list[list[Entry]]:
+        got = self._by_code.get(code)
+        if got is None:
+            got = self._by_code[code] = [g for sel, g in self.groups.items() if _matches(sel, code, rule_name)]
+        return got
+
+
+def apply(diagnostics: list[Diagnostic], doc, rc, omitted: Counter | None = None) -> tuple[list[Diagnostic], int]:
     """Drop the diagnostics the document's inline suppressions hide; add MD901 for unused entries
-    (when ``rc``, a rules.engine.ResolvedConfig, enables it). Returns (kept, suppressed count)."""
+    (when ``rc``, a rules.engine.ResolvedConfig, enables it; past RULE_CAP they are counted in
+    ``omitted``). Returns (kept, suppressed count)."""
     source = doc.source
     directives = parse(source.data, source, doc.directive_offsets)
     if not directives:
@@ -85,38 +106,51 @@ def apply(diagnostics: list[Diagnostic], doc, rc) -> tuple[list[Diagnostic], int
             known[sel] = registry.is_valid_selector(sel)
         return known[sel]
 
-    kept: list[Diagnostic] = []
-    suppressed = 0
-    file_level = [d for d in directives if d.file_level]
-    by_line: dict[int, list[Directive]] = {}
+    whole_file = _Index([e for d in directives if d.file_level for e in d.entries], valid)
+    by_line: dict[int, list[Entry]] = {}
     for d in directives:
         if not d.file_level:
-            by_line.setdefault(d.line, []).append(d)
-            by_line.setdefault(d.line + 1, []).append(d)
+            by_line.setdefault(d.line, []).extend(d.entries)
+            by_line.setdefault(d.line + 1, []).extend(d.entries)
+    line_index: dict[int, _Index] = {}
+    used: set[int] = set()          # id() of the entry groups that hid something
+    kept: list[Diagnostic] = []
+    suppressed = 0
     for diag in diagnostics:
-        hit = False
-        for d in (*by_line.get(diag.line, ()), *file_level):
-            for e in d.entries:
-                if valid(e.selector) and _matches(e.selector, diag):
-                    e.used += 1
-                    hit = True
-        if hit and diag.code != UNUSED_CODE:
+        hits = whole_file.matching(diag.code, diag.rule)
+        if diag.line in by_line:
+            if diag.line not in line_index:
+                line_index[diag.line] = _Index(by_line[diag.line], valid)
+            hits = hits + line_index[diag.line].matching(diag.code, diag.rule)
+        for g in hits:
+            used.add(id(g))
+        if hits and diag.code != UNUSED_CODE:
             suppressed += 1
         else:
             kept.append(diag)
+    for index in (whole_file, *line_index.values()):
+        for g in index.groups.values():
+            if id(g) in used:
+                for e in g:
+                    e.used = 1
     rule = registry.get(UNUSED_CODE)
     if rc.enabled(UNUSED_CODE):
-        from rules.engine import diagnostic
+        from rules.engine import RULE_CAP, diagnostic
         level = rc.level(rule, doc.kind)
-        kept.extend(diagnostic(rule, f, source, level) for f in _unused(directives, valid))
+        for n, f in enumerate(_unused(directives, valid)):
+            if n >= RULE_CAP:
+                if omitted is not None:
+                    omitted[level] += 1
+                continue
+            kept.append(diagnostic(rule, f, source, level))
     return kept, suppressed
 
 
-def _matches(selector: str, diag: Diagnostic) -> bool:
+def _matches(selector: str, code: str, rule_name: str) -> bool:
     from rules import registry
-    r = registry.get(diag.code)
+    r = registry.get(code)
     if r is None:
-        return selector in (diag.code, diag.rule)
+        return selector in (code, rule_name)
     return registry.matches(selector, r)
 
 
@@ -129,7 +163,7 @@ def _unused(directives, valid):
             if e.used:
                 continue
             if not valid(e.selector):
-                msg = f"Suppression names an unknown rule or code {e.selector!r}"
+                msg = f"Suppression names an unknown rule or code {e.selector[:60]!r}"
             elif d.file_level:
                 msg = f"Unused suppression: no {e.selector} diagnostic in this file"
             else:

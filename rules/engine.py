@@ -20,7 +20,6 @@ from rules.base import Finding, Rule
 from rules.config import LintConfig
 from rules.context import LintContext
 from schemas.document import Document
-from schemas.lexer import locate_token
 from schemas.report import SEVERITY_RANK, Diagnostic, FixInfo
 from schemas.source import SourceMap
 
@@ -80,7 +79,7 @@ def diagnostic(r: Rule, f: Finding, source: SourceMap, level: str) -> Diagnostic
     """The one place a Diagnostic is built: a rule's finding, located in the file's source."""
     start, end = f.start, f.end
     if f.token is not None:
-        start, end = locate_token(source.data, f.start, f.token)
+        start, end = source.token(f.start, f.token)
     span = source.span(start, end)
     fix = None if f.fix is None else FixInfo(applicability="safe" if f.fix.safe else "unsafe", title=f.fix.title)
     return Diagnostic(code=r.code, rule=r.name, severity=level, message=f.message,

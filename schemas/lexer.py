@@ -292,6 +292,35 @@ def token_spans(data: bytes, offset: int, n: int) -> list[tuple[int, int]]:
     return out
 
 
+class TokenLocator:
+    """``locate_token`` for many findings in one file: the tokens lexed from a record's offset are
+    kept, so the k-th token of a record already seen costs no re-lexing (a frame with thousands of
+    findings is lexed once, not once per finding). Bounded: the most recent records only."""
+
+    KEEP = 64
+
+    def __init__(self, data: bytes):
+        self.data = data
+        self._records: dict[int, tuple[Lexer, list[tuple[int, int]]]] = {}
+
+    def locate(self, offset: int, k: int) -> tuple[int, int]:
+        got = self._records.get(offset)
+        if got is None:
+            if len(self._records) >= self.KEEP:
+                self._records.pop(next(iter(self._records)))
+            got = self._records[offset] = (Lexer(self.data, offset, record=False), [])
+        lx, spans = got
+        while len(spans) <= k:
+            t = lx.next()
+            if t.kind == EOF:
+                return offset, offset + 1
+            start = t.start
+            if t.kind == PUNCT and t.text == "-" and lx.peek().kind == NUM:
+                t = lx.next()
+            spans.append((start, t.end))
+        return spans[k]
+
+
 def locate_token(data: bytes, offset: int, k: int) -> tuple[int, int]:
     """Byte span of the k-th token (0-based) of the record starting at ``offset``.
 

@@ -72,6 +72,15 @@ class SourceMap:
         eline, ecol = self.line_col(max(start, int(end) - 1))
         return Span(line=line, column=col, end_line=eline, end_column=ecol + 1)
 
+    def token(self, offset: int, k: int) -> tuple[int, int]:
+        """Byte span of the k-th token of the record at ``offset`` (schemas.lexer.locate_token),
+        with the records' tokens kept between calls."""
+        loc = self.__dict__.get("_locator")
+        if loc is None:
+            from schemas.lexer import TokenLocator
+            loc = self._locator = TokenLocator(self.data)
+        return loc.locate(offset, k)
+
     def line_bytes(self, line: int) -> bytes | None:
         """The bytes of a 1-based line, without its line ending (for excerpts); None past the end."""
         starts = self.line_starts
