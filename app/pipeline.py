@@ -11,7 +11,8 @@ For a group of files that may pair, in this fixed order:
 4. inline suppressions (``// md5lint: ignore[...]``) and MD901 unused-suppression (app/suppressions.py)
 5. per-file-ignores of the configuration
 6. baseline
-7. finish    sort by position and apply the per-file cap (``rules.engine.finish``), once
+7. finish    sort by position and apply the per-file cap (``rules.engine.finish``; at most
+             ``listed_cap``), once
 
 ``fails()``/``verdict()`` decide, from the same reports, the CLI's exit code and the REST verdict.
 """
@@ -26,13 +27,27 @@ from app.disk import Disk
 from app.pairing import Checked, pair
 from app.plan import Plan
 from rules.context import LintContext
-from rules.engine import INTERNAL_ERROR, finish, run_rules
+from rules.engine import INTERNAL_ERROR, RULE_CAP, finish, internal_error, run_rules
 from rules.pair import MeshSideContext
 from schemas.reader import kind_of, read
+from schemas.reader.read import empty_document
 from schemas.report import SEVERITY_RANK, FileReport, Report, Tool
+from schemas.stats import file_stats
 
 
 MESH_SIDE_RULES = ("MD605", "MD606")   # the pair rules of the mesh side (rules/pair/__init__.py)
+
+# The most diagnostics one file lists, whatever the configuration: a few thousand findings are
+# already more than anyone reads, and a hostile file must not buy a response (or a page) many
+# times its own size. The rest are counted per severity (``omitted``), errors listed first.
+LISTED_BASE, LISTED_PER_BYTES = 1_000, 200
+
+
+def listed_cap(size: int, cap: int = 0) -> int:
+    """The per-file cap for a file of ``size`` bytes: the configured ``cap`` (0 = none) or the
+    safety cap, whichever is smaller."""
+    safety = LISTED_BASE + size // LISTED_PER_BYTES
+    return min(cap, safety) if cap else safety
 
 
 @dataclass(frozen=True)
@@ -78,11 +93,25 @@ def check(plan: Plan, files: list[InputFile], mesh: str | None = None, *,
 
 
 def _lint(plan: Plan, f: InputFile, collect_fixes: bool = False) -> _File:
-    doc = read(f.data, kind_of(f.path, f.data[:65536], f.kind))
     omitted: Counter = Counter()
     fixes = {} if collect_fixes else None
-    diags = [] if doc.kind == "def" else run_rules(LintContext(doc), plan.rc, doc.kind, omitted, fixes)
+    kind = kind_of(f.path, f.data[:65536], f.kind)
+    try:
+        doc = read(f.data, kind)
+    except MemoryError:
+        raise
+    except Exception as e:  # noqa: BLE001 - a reader bug still gets a report (MD902), never a traceback
+        doc = empty_document(f.data, kind)
+        return _File(f.path, doc, [internal_error("Reading the file", e, plan.rc, doc.source)], omitted, fixes=fixes)
+    diags = [] if doc.kind == "def" else run_rules(LintContext(doc), plan.rc, doc.kind, omitted, fixes,
+                                                   _rule_cap(len(f.data), collect_fixes))
     return _File(f.path, doc, diags, omitted, fixes=fixes)
+
+
+def _rule_cap(size: int, collect_fixes: bool = False) -> int:
+    """Findings built per rule and file: never more than the file can list (past that, a finding
+    is only counted, so a flood of one defect costs no locating), all of them when fixing."""
+    return RULE_CAP if collect_fixes else min(RULE_CAP, listed_cap(size))
 
 
 def _pair(plan: Plan, work: list[_File], mesh: str | None) -> None:
@@ -96,7 +125,8 @@ def _pair(plan: Plan, work: list[_File], mesh: str | None) -> None:
         w.paired_mesh, w.pairing = p.mesh_path, p.how
         ctx = LintContext(w.doc, mesh=p.mesh, mesh_path=p.mesh_path,
                           mesh_cache=mesh_caches.setdefault(id(p.mesh), {}))
-        w.diagnostics.extend(run_rules(ctx, plan.rc, "pair", w.omitted, w.fixes))
+        w.diagnostics.extend(run_rules(ctx, plan.rc, "pair", w.omitted, w.fixes,
+                                       _rule_cap(len(w.doc.source.data), w.fixes is not None)))
     for i, anims in pairings.meshes.items():    # the mesh side: the anims on disk that pair with it
         w = work[i]
         w.pairing = (f"{len(anims)} anim{'s' if len(anims) != 1 else ''} on disk: "
@@ -123,17 +153,19 @@ def _suppress(plan: Plan, w: _File) -> None:
 
 
 def _report(w: _File) -> FileReport:
-    return FileReport(path=w.path, kind=w.doc.kind, diagnostics=w.diagnostics, paired_mesh=w.paired_mesh,
-                      pairing=w.pairing, omitted=dict(w.omitted), suppressed=w.suppressed)
+    return FileReport(path=w.path, kind=w.doc.kind, stats=file_stats(w.doc), diagnostics=w.diagnostics,
+                      paired_mesh=w.paired_mesh, pairing=w.pairing, omitted=dict(w.omitted),
+                      suppressed=w.suppressed)
 
 
 def finish_report(plan: Plan, fr: FileReport) -> None:
-    """The last steps, in place: the baseline, then sorting and the per-file cap."""
+    """The last steps, in place: the baseline, then sorting and the per-file cap (``listed_cap``)."""
     diags = fr.diagnostics
     if plan.baseline is not None:
         diags, n = plan.baseline.filter(fr.path, diags)
         fr.suppressed += n
-    kept, dropped = finish(diags, plan.cap)
+    size = fr.stats.bytes if fr.stats is not None and fr.stats.bytes is not None else 0
+    kept, dropped = finish(diags, listed_cap(size, plan.cap))
     omitted = Counter(fr.omitted)
     omitted.update(dropped)
     fr.diagnostics = kept

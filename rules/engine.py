@@ -75,14 +75,18 @@ def _options(r: Rule, config: LintConfig):
         raise ConfigError(f"bad options for rule {r.name}: {msgs}") from None
 
 
+MESSAGE_MAX = 500   # characters: a message quoting the file (names, strings) stays readable and small
+
+
 def diagnostic(r: Rule, f: Finding, source: SourceMap, level: str) -> Diagnostic:
     """The one place a Diagnostic is built: a rule's finding, located in the file's source."""
     start, end = f.start, f.end
     if f.token is not None:
         start, end = source.token(f.start, f.token)
     span = source.span(start, end)
+    message = f.message if len(f.message) <= MESSAGE_MAX else f.message[:MESSAGE_MAX - 3] + "..."
     fix = None if f.fix is None else FixInfo(applicability="safe" if f.fix.safe else "unsafe", title=f.fix.title)
-    return Diagnostic(code=r.code, rule=r.name, severity=level, message=f.message,
+    return Diagnostic(code=r.code, rule=r.name, severity=level, message=message,
                       line=span.line, column=span.column, end_line=span.end_line,
                       end_column=span.end_column, path=f.path, help=f.help or r.help or None, fix=fix)
 
@@ -93,13 +97,14 @@ RULE_CAP = 10_000   # diagnostics listed per rule and file; beyond that they are
 
 
 def run_rules(ctx: LintContext, rc: ResolvedConfig, target: str, omitted: Counter,
-              fixes: dict | None = None) -> list[Diagnostic]:
+              fixes: dict | None = None, cap: int = RULE_CAP) -> list[Diagnostic]:
     """Every selected rule for ``target``, in rule order. A rule that raises loses only its own
     findings: the failure is reported as MD902 internal-error and the other rules still run.
 
-    A rule's findings past ``RULE_CAP`` in one file (hostile or wildly broken input) are counted
-    per severity into ``omitted`` instead of being listed, so memory stays bounded and the counts
-    stay exact. ``fixes`` (when given) collects id(diagnostic) -> (diagnostic, Fix) for app/fix.py."""
+    A rule's findings past ``cap`` (at most ``RULE_CAP``) in one file (hostile or wildly broken
+    input) are counted per severity into ``omitted`` instead of being built and listed, so memory
+    and time stay bounded and the counts stay exact. ``fixes`` (when given) collects
+    id(diagnostic) -> (diagnostic, Fix) for app/fix.py."""
     doc = ctx.doc
     out: list[Diagnostic] = []
     for r in rc.rules:
@@ -109,7 +114,7 @@ def run_rules(ctx: LintContext, rc: ResolvedConfig, target: str, omitted: Counte
         try:
             for f in r.check(ctx, rc.options[r.code]):
                 level = rc.level(r, doc.kind, f.severity)
-                if len(found) >= RULE_CAP:
+                if len(found) >= cap:
                     omitted[level] += 1
                     continue
                 d = diagnostic(r, f, doc.source, level)
@@ -119,17 +124,18 @@ def run_rules(ctx: LintContext, rc: ResolvedConfig, target: str, omitted: Counte
         except MemoryError:     # the process's memory ran out: not a bug of this check (the caller decides)
             raise
         except Exception as e:  # noqa: BLE001 - a bug in one check must not lose the report
-            found = [internal_error(r.name, e, rc, doc.source)]
+            found = [internal_error(f"Check {r.name}", e, rc, doc.source)]
         out.extend(found)
     return out
 
 
 def internal_error(what: str, e: Exception, rc: ResolvedConfig, source: SourceMap) -> Diagnostic:
+    """MD902 for a bug: ``what`` ("Check <rule>", "Reading the file") raised ``e`` on this file."""
     meta = registry.get(INTERNAL_ERROR)
     text = f"{type(e).__name__}: {e}"
     if len(text) > 200:
         text = text[:197] + "..."
-    message = (f"Check {what} failed on this file ({text}); the file was not fully checked. Please "
+    message = (f"{what} failed on this file ({text}); the file was not fully checked. Please "
                "report this bug with the file")
     return diagnostic(meta, Finding(message, start=0), source, rc.severity.get(INTERNAL_ERROR, meta.severity))
 

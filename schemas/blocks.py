@@ -29,8 +29,11 @@ def engine_ints(values: np.ndarray) -> np.ndarray:
     """Integer field values as the engine uses them: truncated toward zero (ParseInt of a float);
     NaN (unreadable) becomes 0, and magnitudes are clipped to INT_LIMIT (the reader has already
     wrapped integers beyond 32 bits the way the engine does and reported them)."""
+    if not values.size:
+        return np.zeros(values.shape, np.int64)
     with np.errstate(invalid="ignore"):
-        return np.trunc(np.clip(np.nan_to_num(values), -INT_LIMIT, INT_LIMIT)).astype(np.int64)
+        clean = np.where(np.isnan(values), 0.0, values)     # +-inf are clipped below
+        return np.trunc(np.clip(clean, -INT_LIMIT, INT_LIMIT, out=clean)).astype(np.int64)
 
 
 class Layout:

@@ -55,6 +55,7 @@ class FileStats(BaseModel):
     duration: float | None = Field(default=None, description="Seconds: (frames - 1) / frameRate")
     animated_components: int | None = None
     cuts: int | None = None
+    bytes: int | None = Field(default=None, description="Size of the file in bytes")
 
 
 class FileReport(BaseModel):
@@ -66,8 +67,9 @@ class FileReport(BaseModel):
         default=None, description="For an md5anim: the md5mesh it was checked against, if any")
     pairing: str | None = Field(default=None, description="How the mesh was chosen (explicit, def, heuristic)")
     truncated: bool = Field(
-        default=False, description="True when a cap (max-diagnostics-per-file, or the per-rule safety "
-                                   "cap of 10,000) kept diagnostics out of the list")
+        default=False, description="True when a cap kept diagnostics out of the list: max-diagnostics-per-file, "
+                                   "or a safety cap (10,000 per rule; 2,000 plus one per 100 bytes "
+                                   "of the file per file)")
     omitted: dict[str, int] = Field(
         default_factory=dict, description="Exact number of diagnostics counted but not listed, per severity")
     suppressed: int = Field(

@@ -1,9 +1,11 @@
 """Hostile inputs stay bounded: binary files get one diagnostic, floods of one rule are capped with
-exact counts (reader: 1,000 listed per rule; rules: 10,000 listed per rule and file)."""
+exact counts (reader: 1,000 listed per rule; a file lists at most ``listed_cap(size)`` diagnostics,
+errors first, and a rule builds no more than that)."""
 from __future__ import annotations
 
 import os
 
+from app.pipeline import listed_cap
 from tests.helpers import InputFile, check_files, make_report
 from schemas.lexer import ISSUE_CAP
 from schemas.reader import read
@@ -33,6 +35,9 @@ def test_rule_floods_are_capped_with_exact_counts():
     mesh = (HEAD + b"mesh {\n\tshader \"s\"\n\tnumverts %d\n" % n + verts + b"\tnumtris %d\n" % n + tris
             + b"\tnumweights %d\n" % n + weights + b"}\n")
     [fr] = check_files([InputFile("big.md5mesh", mesh)])
+    cap = listed_cap(len(mesh))
+    assert 1_000 < cap < n
     listed = [d for d in fr.diagnostics if d.rule == "weight-joint-out-of-range"]
-    assert len(listed) == 10_000 and fr.truncated and fr.omitted == {"error": 5}
-    assert make_report([fr]).summary.errors == sum(d.severity == "error" for d in fr.diagnostics) + 5
+    assert len(fr.diagnostics) == len(listed) == cap and fr.truncated      # the errors win the cap
+    assert fr.omitted["error"] == n - cap
+    assert make_report([fr]).summary.errors == n

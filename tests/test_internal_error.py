@@ -53,3 +53,48 @@ def test_rest_reports_it_in_a_200_body(crashing_rule):
 
 def test_without_a_crash_there_is_no_md902():
     assert not any(d.code == "MD902" for d in lint(read(BROKEN.read_bytes(), "md5mesh"), resolve()))
+
+
+@pytest.mark.parametrize("kind", ["md5mesh", "md5anim", "md5camera", "def"])
+def test_a_reader_crash_is_one_md902_and_the_other_files_are_checked(monkeypatch, kind):
+    """The reader raising (a bug) still yields a report for that file, and the group's other files
+    are read, linted and paired as usual."""
+    from app import pipeline
+    from app.config import Config
+    real = pipeline.read
+
+    def read(data, k=None):
+        if data.startswith(b"CRASH"):
+            raise ValueError("planted reader bug")
+        return real(data, k)
+
+    monkeypatch.setattr(pipeline, "read", read)
+    files = [pipeline.InputFile("x." + ("def" if kind == "def" else kind), b"CRASH me"),
+             pipeline.InputFile("crate.md5mesh", BROKEN.read_bytes())]
+    crashed, other = pipeline.check(Config().plan(disk=False), files)
+    assert crashed.kind == kind and [d.code for d in crashed.diagnostics] == ["MD902"]
+    assert "Reading the file failed" in crashed.diagnostics[0].message and "planted" in crashed.diagnostics[0].message
+    assert pipeline.crashed([crashed, other]) == ["x." + ("def" if kind == "def" else kind)]
+    assert {"MD401", "MD403", "MD406"} <= {d.code for d in other.diagnostics}
+
+
+def test_listed_diagnostics_are_capped_by_file_size():
+    """However many findings, a file lists at most 1,000 + 1 per 200 bytes (errors first) and
+    counts the rest exactly; a configured max-diagnostics-per-file below that still wins."""
+    from app import pipeline
+    from app.config import Config
+    n, ne = 3000, 500   # verts 0..n-1 sum to 0.5 (warnings), the ne after them start past the weights (errors)
+    verts = b"".join(b"\tvert %d ( 0 0 ) %d 1\n" % (i, i if i < n else 10 * n) for i in range(n + ne))
+    weights = b"".join(b"\tweight %d 0 0.5 ( 0 0 0 )\n" % i for i in range(n))
+    data = (b'MD5Version 10\ncommandline ""\nnumJoints 1\nnumMeshes 1\njoints {\n\t"o" -1 ( 0 0 0 ) ( 0 0 0 )\n}\n'
+            b'mesh {\n\tshader "s"\n\tnumverts %d\n%s\tnumtris 0\n\tnumweights %d\n%s}\n' % (n + ne, verts, n, weights))
+    plan = Config().plan(disk=False)
+    [fr] = pipeline.check(plan, [pipeline.InputFile("m.md5mesh", data)])
+    cap = pipeline.listed_cap(len(data))
+    total = len(fr.diagnostics) + sum(fr.omitted.values())
+    assert total > cap and len(fr.diagnostics) == cap and fr.truncated
+    assert fr.stats.bytes == len(data) and fr.stats.verts == n + ne and ne < cap
+    listed = {d.severity for d in fr.diagnostics}
+    assert "error" in listed and "warning" in fr.omitted and "error" not in fr.omitted   # errors first
+    [small] = pipeline.check(Config(max_diagnostics_per_file=100).plan(disk=False), [pipeline.InputFile("m.md5mesh", data)])
+    assert len(small.diagnostics) == 100 and len(small.diagnostics) + sum(small.omitted.values()) == total

@@ -269,3 +269,19 @@ def test_named_fast_path_equals_token_path(joint_line, monkeypatch):
     _equal_docs(fast_doc, slow_doc)
     assert fast_doc.joints.names == slow_doc.joints.names
     assert [(i.rule, i.start) for i in fast_doc.issues] == [(i.rule, i.start) for i in slow_doc.issues]
+
+
+@pytest.mark.parametrize("junk", [b"{{{{ {{", b"( ) [ ] , ;", b"{ ( {\t} x", b"{{ 5 {{", b"{{{ // c\n{{"])
+@pytest.mark.parametrize("where", [b"\tnumtris 1\n", b"\tvert 1 ( 0.1 0.2 ) 1 1\n", b"\tweight 1 1 1 ( 1 2 3 )\n"])
+def test_junk_runs_are_skipped_as_the_token_path_would(monkeypatch, junk, where):
+    """Runs of one-character punctuation in a record are skipped at once (a hostile file of
+    ``{{{{`` costs no lexing per brace), with the same diagnostics as skipping token by token."""
+    from schemas.reader import base
+    data = MESH.replace(where, where.rstrip(b"\n") + b" " + junk + b"\n" + junk * 3 + b"\n")
+
+    def dump(doc):
+        return [(i.rule, i.start, i.end, i.message) for i in doc.issues], [len(m.verts) for m in doc.meshes]
+    fast = dump(read(data, "md5mesh"))
+    monkeypatch.setattr(base, "_JUNK_CHARS", frozenset())
+    slow = dump(read(data, "md5mesh"))
+    assert fast == slow and fast[0]

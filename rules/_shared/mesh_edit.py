@@ -8,6 +8,8 @@ alone on its line, or when a kept tri would lose a corner: the caller then offer
 """
 from __future__ import annotations
 
+import re
+
 import numpy as np
 
 from rules._shared.fixes import integer, line_of, replace_scalar, replace_token
@@ -16,13 +18,22 @@ from schemas.blocks import engine_ints
 from schemas.lexer import locate_token
 
 
+_PLAIN = re.compile(rb"[\sA-Za-z0-9_.+()]*")       # numbers, keywords and parens only
+_TOKEN = re.compile(rb"[()]|[^\s()]+")
+
+
 def _alone(data: bytes, block, i: int) -> tuple[int, int] | None:
     """The line of record i when the record is the only thing on it (a trailing // comment aside)."""
     off = int(block.offsets[i])
     s, e = line_of(data, off)
     if data[s:off].strip():
         return None
-    _, last = locate_token(data, off, len(block.LAYOUT.grammar) - 1)
+    want = len(block.LAYOUT.grammar)
+    line = data[off:e].split(b"//", 1)[0]
+    if _PLAIN.fullmatch(line.replace(b"-", b"")) and b"- " not in line and b"-\t" not in line:
+        # the common case, without the lexer: the line holds plain tokens, as many as a record has
+        return (s, e) if len(_TOKEN.findall(line)) == want else None
+    _, last = locate_token(data, off, want - 1)
     rest = data[last:e].strip()
     if rest and not rest.startswith(b"//"):
         return None

@@ -454,8 +454,23 @@ class Reader:
                 return
             if not keyword and self.newline_before(t) and self.prev_end > 0:
                 return
+            if t.kind == PUNCT and t.text in _JUNK_CHARS:
+                self._skip_junk_run(t, limit)
+                continue
             self.advance()
 
+    def _skip_junk_run(self, t: Tok, limit) -> None:
+        """Skip a run of one-character punctuation on one line (``{{{{``) at once: what skipping it
+        token by token would do, without lexing each (a hostile file is made of such runs)."""
+        end = len(self.data) if limit is None else limit
+        m = _JUNK_RUN.match(self.data, t.start, end)
+        last = t.start + len(m.group().rstrip())
+        required = max(self.required_end, last)
+        self.seek(m.end())
+        self.prev_end, self.required_end = last, required
 
+
+_JUNK_CHARS = frozenset("{()[],;")
+_JUNK_RUN = re.compile(rb"[{()\[\],; \t]+")
 _SECTION_WORDS = {"numverts", "numtris", "numweights", "mesh", "shader", "joints", "hierarchy", "bounds",
                   "baseframe", "frame", "numMeshes", "numJoints", "numFrames", "camera", "cuts"}

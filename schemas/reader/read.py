@@ -43,17 +43,26 @@ def _binary(data: bytes) -> int | None:
     return None
 
 
+def empty_document(data: bytes, kind: str | None, issues=()) -> Document:
+    """A document of ``kind`` with nothing read from ``data`` but ``issues`` (a file the reader
+    does not parse: an LFS pointer, binary data, or one the reader failed on)."""
+    from schemas.defs import DefDocument
+    from schemas.document import AnimDocument, CameraDocument, MeshDocument
+    cls = {"md5mesh": MeshDocument, "md5anim": AnimDocument, "md5camera": CameraDocument,
+           "def": DefDocument}.get(kind or "", UnknownDocument)
+    return cls(source=SourceMap(data), issues=list(issues))
+
+
 LFS_SIGNATURE = b"version https://git-lfs.github.com/spec/"
 
 
 def _lfs_pointer(data: bytes, kind: str | None) -> Document:
     """A Git LFS pointer checked out instead of the model: one diagnostic, nothing else."""
-    from schemas.document import AnimDocument, CameraDocument, MeshDocument, ReaderIssue
-    cls = {"md5mesh": MeshDocument, "md5anim": AnimDocument, "md5camera": CameraDocument}.get(kind or "", UnknownDocument)
+    from schemas.document import ReaderIssue
     size = re.search(rb"^size (\d+)", data, re.M)
     real = f" (the real file has {int(size.group(1)):,} bytes)" if size and len(size.group(1)) < 16 else ""
     end = data.find(b"\n")
-    return cls(source=SourceMap(data), issues=[ReaderIssue(
+    return empty_document(data, kind, [ReaderIssue(
         rule=R.LFS_POINTER, start=0, end=end if end > 0 else len(data), path="",
         message=f"This is a Git LFS pointer, not the model{real}: the checkout does not have the file; "
                 "fetch it with 'git lfs pull' (the engine cannot read a pointer)")])
@@ -64,10 +73,8 @@ def _read(data: bytes, kind: str | None, mode: str) -> Document:
         return _lfs_pointer(data, kind)
     at = _binary(data)
     if at is not None:   # one diagnostic instead of lexing megabytes of noise
-        from schemas.document import AnimDocument, CameraDocument, MeshDocument, ReaderIssue
-        cls = {"md5mesh": MeshDocument, "md5anim": AnimDocument, "md5camera": CameraDocument}.get(
-            kind or "", UnknownDocument)
-        return cls(source=SourceMap(data), issues=[ReaderIssue(rule=R.INVALID_CHARACTER, start=at, end=at + 1, message=(
+        from schemas.document import ReaderIssue
+        return empty_document(data, kind, [ReaderIssue(rule=R.INVALID_CHARACTER, start=at, end=at + 1, message=(
             f"The file is binary data (control byte 0x{data[at]:02x} near the start, no 'MD5Version'), "
             "not an MD5 text file; the engine cannot read it"))])
     source = SourceMap(data)
