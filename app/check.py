@@ -39,6 +39,9 @@ class CheckRequest:
     force_exclude: bool = False
     baseline: str | None = None
     write_baseline: str | None = None
+    fix: bool = False               # --fix: apply the fixes, write the changed files
+    unsafe_fixes: bool = False      # --unsafe-fixes: unsafe fixes too
+    diff: bool = False              # --diff: the fixes as a unified diff; nothing written
 
 
 @dataclass
@@ -49,6 +52,7 @@ class Outcome:
     crashed: list[str]
     baseline_written: int | None = None
     skipped: list = field(default_factory=list)    # app.inputs.Skipped notices
+    fixes: object | None = None     # app.fix.FixRun (--fix, --diff)
 
 
 class _Plans:
@@ -208,11 +212,23 @@ def usable_jobs(asked: int | None) -> int:
 
 def run(req: CheckRequest, read_stdin=_read_stdin) -> Outcome:
     plans = _Plans(req)
+    fixing = req.fix or req.diff
+    if fixing and req.write_baseline:
+        raise UsageError("--write-baseline records findings; it cannot be combined with --fix or --diff")
     work = _work(req, plans, read_stdin)
     items = work.items
     groups = _groups(items, items[0].path if req.mesh and items else None)
     through = not req.write_baseline
-    reports = list(zip(items, jobs.run(groups, usable_jobs(req.jobs), through_baseline=through)))
+    fixed = None
+    if fixing:
+        fixed = _fix(req, plans, groups)
+        by_index = {it.index: it for it in items}
+        reports = [(by_index[r.index], r.report) for r in fixed.results]
+        for r in fixed.results:
+            if r.data is not None:         # stdin: the report's source lines are the fixed bytes
+                by_index[r.index].data = r.data
+    else:
+        reports = list(zip(items, jobs.run(groups, usable_jobs(req.jobs), through_baseline=through)))
     for i, plan, p in work.problems:       # what could not be read: an MD903 report in its place
         reports.append((jobs.Item(index=i, path=p.path, plan=plan),
                         unreadable_report(plan, p.path, p.kind, p.reason, through)))
@@ -229,9 +245,43 @@ def run(req: CheckRequest, read_stdin=_read_stdin) -> Outcome:
             finish_report(it.plan, fr)
     frs = [fr for _, fr in reports]
     bad = crashed(frs)
-    failed = any(fails(fr, it.plan.fail_on) for it, fr in reports)
-    code = 2 if bad else (1 if failed else 0)
-    return Outcome(make_report(frs), items, code, bad, written, work.skipped)
+    if req.diff:       # --diff: whether anything would change (as ruff's --diff)
+        failed = bool(fixed.changed)
+    else:              # the findings that remain
+        failed = any(fails(fr, it.plan.fail_on) for it, fr in reports)
+    code = 2 if bad or (fixed is not None and fixed.failed) else (1 if failed else 0)
+    return Outcome(make_report(frs), items, code, bad, written, work.skipped, fixed)
+
+
+def _fix(req: CheckRequest, plans: _Plans, groups: list):
+    """Fix each group (app/fix.py), with the fix selection of its configuration; a file whose real
+    path leaves the checked folders (a symlink) is checked but not written."""
+    from app import fix
+    configs = {id(plan): config for config, plan in plans._by_layer.values()}
+    roots = _write_roots(req)
+    fix_jobs = []
+    for g in groups:
+        config = configs[id(g.plan)]
+        selection = fix.Selection(unsafe=req.unsafe_fixes,
+                                  fixable=config.fixable if config.fixable is not None else ("ALL",),
+                                  unfixable=config.unfixable)
+        locked = {it.index: why for it in g.items
+                  if it.read_from is not None and (why := fix.outside_roots(it.read_from, roots))}
+        fix_jobs.append(fix.FixJob(g, selection, write=not req.diff, locked=locked))
+    return fix.FixRun(fix.run_jobs(fix_jobs, usable_jobs(req.jobs)), diff_mode=req.diff,
+                      unsafe=req.unsafe_fixes)
+
+
+def _write_roots(req: CheckRequest) -> list[str]:
+    """Where --fix may write: the real paths of the folders named on the command line and of the
+    folders of the files named there (a folder walk only takes files inside the named folders)."""
+    roots = set()
+    for p in [*(req.paths or ["."]), req.mesh]:
+        if not p or p == "-":
+            continue
+        folder = p if os.path.isdir(p) else os.path.dirname(os.path.abspath(p))
+        roots.add(os.path.realpath(folder))
+    return sorted(roots)
 
 
 def show_settings(req: CheckRequest) -> list[str]:

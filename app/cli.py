@@ -51,6 +51,9 @@ def build_parser() -> argparse.ArgumentParser:
     c.add_argument("--output", action="append", default=[], metavar="FORMAT:PATH",
                    help="also write FORMAT to PATH (repeatable), e.g. sarif:md5lint.sarif")
     c.add_argument("--statistics", action="store_true", help="print counts per rule instead of findings")
+    c.add_argument("--color", choices=("auto", "always", "never"), default="auto",
+                   help="colour the text and concise output: auto (default) = when stdout is a terminal and "
+                        "NO_COLOR is unset (FORCE_COLOR forces it); files written with --output never are")
     c.add_argument("--force-exclude", action="store_true",
                    help="apply the configuration's exclude globs to files named on the command line too "
                         "(as pre-commit passes them)")
@@ -77,6 +80,11 @@ def build_parser() -> argparse.ArgumentParser:
                    help="pair only among the given files (no .def, mesh or anim lookups on disk)")
     c.add_argument("--disk-bounds", action="store_true",
                    help="also check meshes against the bounds of their anims on disk (MD606; reads them whole)")
+    c.add_argument("--fix", action="store_true", help="apply the safe fixes in place (stdin: print the fixed file)")
+    c.add_argument("--unsafe-fixes", action="store_true", help="with --fix or --diff: apply unsafe fixes too")
+    c.add_argument("--diff", action="store_true", help="print the fixes as a diff, write nothing (exit 1 if any)")
+    c.add_argument("--fixable", action="append", metavar="RULES", help="only fix these rules (replaces fixable)")
+    c.add_argument("--unfixable", action="append", metavar="RULES", help="never fix these rules")
 
     r = sub.add_parser("rules", help="list the rule catalogue")
     r.add_argument("--format", choices=("text", "json", "markdown"), default="text")
@@ -105,14 +113,17 @@ def _request(args):
                                   fail_on=args.fail_on, severity=_split(args.severity),
                                   cap=args.max_diagnostics_per_file,
                                   disk_pairing=False if args.no_disk_pairing else None,
-                                  disk_bounds=True if args.disk_bounds else None)
+                                  disk_bounds=True if args.disk_bounds else None,
+                                  fixable=_split(args.fixable) if args.fixable else None,
+                                  unfixable=_split(args.unfixable))
     except ConfigError as e:
         raise UsageError(str(e)) from None
     return CheckRequest(paths=list(args.paths), stdin_name=args.stdin_filename, mesh=args.mesh,
                         config=args.config, isolated=args.isolated, overrides=overrides, jobs=args.jobs,
                         inline_suppressions=not args.no_inline_suppressions,
                         force_exclude=args.force_exclude, baseline=args.baseline,
-                        write_baseline=args.write_baseline)
+                        write_baseline=args.write_baseline, fix=args.fix,
+                        unsafe_fixes=args.unsafe_fixes, diff=args.diff)
 
 
 def cmd_check(args) -> int:
@@ -130,23 +141,33 @@ def cmd_check(args) -> int:
     if outcome.baseline_written is not None:
         print(f"md5lint: wrote {outcome.baseline_written:,} findings to baseline {args.write_baseline}",
               file=sys.stderr)
-    _emit(args, outcome, outputs)
+    fx = outcome.fixes
+    if fx is None or not fx.diff_mode:   # --diff: only the diff; fixing stdin: the report on stderr
+        _emit(args, outcome, outputs, err=fx is not None and fx.stdin is not None)
+    if fx is not None:   # the diff or the fixed stdin input, then the notes and the summary line
+        out, notes = fx.console(outcome.report.summary, console_format(args.format) in ("text", "concise"))
+        _write_stdout(out)
+        for line in notes:
+            print(line, file=sys.stderr)
     if outcome.crashed:   # a check crashed: the run is an internal failure, never a success
         print(f"md5lint: internal error: a check failed on {', '.join(outcome.crashed)} (see MD902 above); "
               "please report this bug", file=sys.stderr)
     return outcome.exit_code
 
 
-def _emit(args, outcome, outputs) -> None:
+def _emit(args, outcome, outputs, err: bool = False) -> None:
     from app.formats import RenderContext, notes_elsewhere, render, source_reader, write_files
     source = source_reader({it.path: it.data for it in outcome.items if it.data is not None})
     try:
         write_files(outcome.report, outputs, source)
     except OSError as e:
         raise UsageError(f"--output: cannot write {e.filename}: {e}") from None
-    ctx = RenderContext(report=outcome.report, source=source, statistics=args.statistics, skipped=outcome.skipped)
+    from app.formats import use_color
+    ctx = RenderContext(report=outcome.report, source=source, statistics=args.statistics, skipped=outcome.skipped,
+                        color=use_color(args.color, sys.stderr if err else sys.stdout),
+                        unsafe_fixes=getattr(args, "unsafe_fixes", False))
     fmt = console_format(args.format)
-    _write_stdout(render(fmt, ctx))
+    (sys.stderr.write if err else _write_stdout)(render(fmt, ctx))
     for line in notes_elsewhere(fmt, ctx):   # formats without room for notices: stderr
         print(line, file=sys.stderr)
 
@@ -159,10 +180,14 @@ def console_format(chosen: str | None) -> str:
     return "github" if os.environ.get("GITHUB_ACTIONS") == "true" else "text"
 
 
-def _write_stdout(text: str) -> None:
+def _write_stdout(text: str | bytes) -> None:
     try:
         try:
-            sys.stdout.write(text)
+            if isinstance(text, bytes):     # a fixed file or a diff: byte-exact
+                sys.stdout.flush()
+                sys.stdout.buffer.write(text)
+            else:
+                sys.stdout.write(text)
         except UnicodeEncodeError:   # a console that cannot show every character
             sys.stdout.buffer.write(text.encode(sys.stdout.encoding or "utf-8", "backslashreplace"))
         sys.stdout.flush()

@@ -26,7 +26,8 @@ from schemas.report import FAIL_ON, SEVERITIES
 
 CONFIG_NAMES = ("md5lint.toml", ".md5lint.toml", "pyproject.toml")
 KEYS = ("select", "extend-select", "ignore", "per-file-ignores", "severity", "fail-on",
-        "max-diagnostics-per-file", "rules", "exclude", "disk-pairing", "disk-bounds", "pairs")
+        "max-diagnostics-per-file", "rules", "exclude", "disk-pairing", "disk-bounds", "pairs",
+        "fixable", "unfixable")
 
 
 @dataclass(frozen=True)
@@ -46,6 +47,8 @@ class Config:
     disk_pairing: bool | None = None   # pairing may read the disk (None: yes)
     disk_bounds: bool | None = None    # the mesh-side bounds check reads anims on disk whole (None: no)
     pairs: tuple[tuple[str, tuple[str, ...]], ...] = ()   # mesh path or glob -> anim globs (relative to root)
+    fixable: tuple[str, ...] | None = None   # rules --fix may fix (None: all)
+    unfixable: tuple[str, ...] = ()          # rules --fix never fixes
 
     @property
     def root(self) -> Path:
@@ -54,9 +57,9 @@ class Config:
 
     def with_cli(self, *, select=None, extend_select=(), ignore=(), fail_on=None,
                  severity=(), cap: int | None = None, disk_pairing: bool | None = None,
-                 disk_bounds: bool | None = None) -> "Config":
+                 disk_bounds: bool | None = None, fixable=None, unfixable=()) -> "Config":
         """CLI options over this layer: --select replaces, --extend-select/--ignore/--severity add,
-        --no-disk-pairing and --disk-bounds replace."""
+        --no-disk-pairing and --disk-bounds replace; --fixable replaces, --unfixable adds."""
         return replace(
             self,
             select=tuple(select) if select is not None else self.select,
@@ -66,7 +69,9 @@ class Config:
             fail_on=fail_on or self.fail_on,
             max_diagnostics_per_file=cap if cap is not None else self.max_diagnostics_per_file,
             disk_pairing=disk_pairing if disk_pairing is not None else self.disk_pairing,
-            disk_bounds=disk_bounds if disk_bounds is not None else self.disk_bounds)
+            disk_bounds=disk_bounds if disk_bounds is not None else self.disk_bounds,
+            fixable=tuple(fixable) if fixable is not None else self.fixable,
+            unfixable=(*self.unfixable, *unfixable))
 
     # ---- to the engine -------------------------------------------------------------------
     def lint_config(self):
@@ -126,6 +131,8 @@ class Config:
             "disk-pairing": self.disk_pairing is not False,
             "disk-bounds": bool(self.disk_bounds),
             "pairs": {mesh: list(anims) for mesh, anims in self.pairs},
+            "fixable": list(self.fixable) if self.fixable is not None else ["ALL"],
+            "unfixable": list(self.unfixable),
         }
 
 
@@ -153,7 +160,8 @@ def validate_selectors(values, where: str, origin: str = "command line") -> tupl
     return _selectors(list(values), where, origin)
 
 
-def cli_overrides(*, select, extend_select, ignore, fail_on, severity, cap, disk_pairing, disk_bounds) -> dict:
+def cli_overrides(*, select, extend_select, ignore, fail_on, severity, cap, disk_pairing, disk_bounds,
+                  fixable=None, unfixable=()) -> dict:
     """``Config.with_cli`` keywords from the command line's values (raises ConfigError). ``severity``
     is a list of RULE=LEVEL."""
     if cap is not None and cap < 0:
@@ -171,6 +179,8 @@ def cli_overrides(*, select, extend_select, ignore, fail_on, severity, cap, disk
         "fail_on": fail_on,
         "severity": validate_severity(levels, "--severity") if levels else (),
         "cap": cap, "disk_pairing": disk_pairing, "disk_bounds": disk_bounds,
+        "fixable": validate_selectors(fixable, "--fixable") if fixable is not None else None,
+        "unfixable": validate_selectors(unfixable, "--unfixable"),
     }
 
 
@@ -236,6 +246,8 @@ _PARSERS = {
     "disk-pairing": ("disk_pairing", _flag("disk-pairing")),
     "disk-bounds": ("disk_bounds", _flag("disk-bounds")),
     "pairs": ("pairs", lambda v, origin: _pairs(v, origin)),
+    "fixable": ("fixable", _selector_key("fixable")),
+    "unfixable": ("unfixable", _selector_key("unfixable")),
 }
 
 

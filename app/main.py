@@ -20,10 +20,11 @@ from fastapi.responses import FileResponse, HTMLResponse
 from fastapi.staticfiles import StaticFiles
 
 from app import __version__
-from app.api import problems
+from app.api import problems, ruledocs
 from app.api.admission import Admission
 from app.api.bodies import BodyMemory, SpoolFolder
 from app.api.cache import ReportCache
+from app.api.fixes import fixes
 from app.api.limits import UploadLimitMiddleware
 from app.api.pool import Budget, ValidationPool
 from app.api.routes import api, probes
@@ -80,6 +81,8 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     problems.install(app)
     app.include_router(probes)
     app.include_router(api)
+    app.include_router(ruledocs.router)
+    app.include_router(fixes)
     app.include_router(viewer)
     app.mount("/static", StaticFiles(directory=STATIC), name="static")
 

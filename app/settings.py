@@ -21,6 +21,7 @@
 | ``MD5LINT_REPORT_CACHE_TTL_SECONDS`` | ``300`` | how long a cached report is reused |
 | ``MD5LINT_CORS_ORIGINS`` | empty | allowed CORS origins, comma separated or a JSON list (``*`` for any) |
 | ``MD5LINT_API_TOKEN`` | unset | when set, API requests need ``Authorization: Bearer <token>`` |
+| ``MD5LINT_DOCS_URL`` | unset | where the md5lint repository's files are published (``{url}/RULES.md#...`` must resolve), for absolute doc links: SARIF ``helpUri``, ``md5lint rule``; unset, they are left out. Read from the environment by ``app.docs.docs_base`` for the CLI and the service alike (not a field here: not read from ``.env``) |
 
 Every value can also be given in a ``.env`` file in the working directory.
 """

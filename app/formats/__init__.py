@@ -6,10 +6,19 @@ Any file name must survive every format: paths are ``str`` from ``os.fsdecode`` 
 not UTF-8 is a lone surrogate), so ``clean`` shows such a byte as ``\\xNN`` and every format's text
 is valid UTF-8 (``render`` cleans the whole output; the JSON formats clean their values before
 encoding, SARIF URIs percent-encode the name's real bytes).
+
+Colour (text and concise only): ``use_color`` decides, ruff-like: ``--color never``/``always`` win; else
+``NO_COLOR`` (any non-empty value) turns it off, ``FORCE_COLOR`` (any non-empty value) on, and otherwise
+it is on when stdout is a terminal (and ``TERM`` is not ``dumb``). ``RenderContext.color`` is False by
+default, so files written with ``--output`` never get escape codes.
+
+Fixes: a diagnostic whose ``fix`` ``--fix`` would apply (safe ones; unsafe ones too with
+``unsafe_fixes``) gets ``[*]`` after its code, and the summary line counts them.
 """
 from __future__ import annotations
 
 import importlib
+import os
 from dataclasses import dataclass, field
 from typing import Callable
 
@@ -36,6 +45,67 @@ class RenderContext:
     statistics: bool = False
     fold_threshold: int = FOLD_THRESHOLD
     skipped: list = field(default_factory=list)   # app.inputs.Skipped: files a folder walk did not open
+    color: bool = False                         # ANSI colour (text, concise): see use_color
+    unsafe_fixes: bool = False                  # --unsafe-fixes: unsafe fixes count as fixable ([*])
+
+    @property
+    def style(self) -> "Style":
+        return Style(self.color)
+
+
+COLOR_CHOICES = ("auto", "always", "never")
+
+
+def use_color(mode: str = "auto", stream=None, environ=None) -> bool:
+    """Whether console output gets ANSI colour: ``mode`` always/never wins; for auto, a non-empty
+    NO_COLOR turns it off, a non-empty FORCE_COLOR on (NO_COLOR wins over FORCE_COLOR), else it
+    is on when ``stream`` is a terminal and TERM is not ``dumb``."""
+    if mode == "never":
+        return False
+    if mode == "always":
+        return True
+    env = os.environ if environ is None else environ
+    if env.get("NO_COLOR"):
+        return False
+    if env.get("FORCE_COLOR"):
+        return True
+    if env.get("TERM") == "dumb":
+        return False
+    try:
+        return bool(stream is not None and stream.isatty())
+    except (AttributeError, ValueError, OSError):   # closed or not a file
+        return False
+
+
+SEVERITY_COLOR = {"error": "1;31", "warning": "1;33", "info": "1;34"}
+
+
+class Style:
+    """ANSI SGR styling, or none (every method returns its text unchanged when ``on`` is False)."""
+
+    def __init__(self, on: bool):
+        self.on = on
+
+    def _sgr(self, codes: str, text: str) -> str:
+        return f"\x1b[{codes}m{text}\x1b[0m" if self.on and text else text
+
+    def bold(self, text: str) -> str:
+        return self._sgr("1", text)
+
+    def dim(self, text: str) -> str:
+        return self._sgr("2", text)
+
+    def severity(self, level: str, text: str | None = None) -> str:
+        return self._sgr(SEVERITY_COLOR.get(level, "1"), level if text is None else text)
+
+    def fix(self, text: str) -> str:
+        return self._sgr("36", text)
+
+    def gutter(self, text: str) -> str:
+        return self._sgr("1;34", text)
+
+    def label(self, text: str) -> str:
+        return self._sgr("1;36", text)
 
 
 TEXT_NOTES = ("text", "concise", "github")
@@ -148,7 +218,50 @@ def pairing_lines(report) -> list[str]:
     return out
 
 
-def summary_line(report) -> str:
+def fixable(d, unsafe_fixes: bool = False) -> bool:
+    """``--fix`` (with ``unsafe_fixes``: ``--fix --unsafe-fixes``) would repair this diagnostic."""
+    fix = getattr(d, "fix", None)
+    return fix is not None and (fix.applicability == "safe" or unsafe_fixes)
+
+
+def fix_counts(report) -> tuple[int, int]:
+    """(safe, unsafe) fixes among the listed diagnostics."""
+    safe = unsafe = 0
+    for f in report.files:
+        for d in f.diagnostics:
+            fix = getattr(d, "fix", None)
+            if fix is None:
+                continue
+            if fix.applicability == "safe":
+                safe += 1
+            else:
+                unsafe += 1
+    return safe, unsafe
+
+
+def fix_note(report, unsafe_fixes: bool = False, style: "Style | None" = None) -> str:
+    """``[*] 3 fixable with --fix (2 more with --unsafe-fixes).`` as ruff says it; "" without fixes."""
+    style = style or Style(False)
+    safe, unsafe = fix_counts(report)
+    if unsafe_fixes:
+        safe, unsafe = safe + unsafe, 0
+    if safe:
+        more = f" ({unsafe:,} more with --unsafe-fixes)" if unsafe else ""
+        flag = "--fix --unsafe-fixes" if unsafe_fixes else "--fix"
+        return f"{style.fix('[*]')} {safe:,} fixable with {flag}{more}."
+    if unsafe:
+        return f"{unsafe:,} fixable with --fix --unsafe-fixes."
+    return ""
+
+
+def summary_line(report, unsafe_fixes: bool = False, style: "Style | None" = None) -> str:
+    """The closing line: counts, and how many findings ``--fix`` repairs."""
+    line = _counts_line(report)
+    note = fix_note(report, unsafe_fixes, style)
+    return f"{line} {note}" if note else line
+
+
+def _counts_line(report) -> str:
     s = report.summary
     nfiles = s.files
     bad = sum(1 for f in report.files if f.diagnostics)
@@ -187,8 +300,12 @@ def fold(diagnostics, threshold: int = FOLD_THRESHOLD):
             yield d, []
 
 
-def headline(path: str, d) -> str:
-    return f"{path}:{d.line}:{d.column}: {d.code} {d.severity}: {d.message} [{d.rule}]"
+def headline(path: str, d, style: "Style | None" = None, unsafe_fixes: bool = False) -> str:
+    """``path:line:col: CODE [*] severity: message [rule]`` (``[*]``: ``--fix`` repairs it)."""
+    st = style or Style(False)
+    mark = f" {st.fix('[*]')}" if fixable(d, unsafe_fixes) else ""
+    return (f"{st.bold(path)}:{d.line}:{d.column}: {st.bold(d.code)}{mark} {st.severity(d.severity)}: "
+            f"{d.message} {st.dim('[' + d.rule + ']')}")
 
 
 def fold_note(d, others) -> str:

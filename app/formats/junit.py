@@ -1,4 +1,7 @@
-"""junit: JUnit XML, one <testsuite> per file and one failing <testcase> per diagnostic."""
+"""junit: JUnit XML, one <testsuite> per file and one failing <testcase> per diagnostic.
+
+The failure's text is the concise line, then the structural path, the rule's help line and the
+fix ``--fix`` would apply, one per line (what CI test-report views show when a case is opened)."""
 from __future__ import annotations
 
 import xml.etree.ElementTree as ET
@@ -22,8 +25,14 @@ def render(ctx) -> str:
             case = ET.SubElement(suite, "testcase", name=f"{d.code} {d.rule} at {d.line}:{d.column}",
                                  classname=path, file=path, line=str(d.line))
             fail = ET.SubElement(case, "failure", message=_clean(d.message), type=d.severity)
-            fail.text = _clean(f"{path}:{d.line}:{d.column}: {d.code} {d.severity}: {d.message}"
-                               + (f" (at {d.path})" if d.path else ""))
+            lines = [f"{path}:{d.line}:{d.column}: {d.code} {d.severity}: {d.message}"
+                     + (f" (at {d.path})" if d.path else "")]
+            if d.help:
+                lines.append(f"help: {d.help}")
+            if d.fix is not None:
+                how = "--fix" if d.fix.applicability == "safe" else "--fix --unsafe-fixes"
+                lines.append(f"fix ({d.fix.applicability}, {how}): {d.fix.title}")
+            fail.text = _clean("\n".join(lines))
     ET.indent(root)
     return '<?xml version="1.0" encoding="UTF-8"?>\n' + ET.tostring(root, encoding="unicode") + "\n"
 

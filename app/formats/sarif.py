@@ -1,4 +1,12 @@
-"""sarif: SARIF 2.1.0 for GitHub code scanning (rules with descriptions/help/helpUri, regions)."""
+"""sarif: SARIF 2.1.0 for GitHub code scanning.
+
+Each rule carries its documentation, so code scanning shows it without following any link:
+``fullDescription`` (What it does) and ``help`` (the whole doc, with the cited engine sections by
+title) as both ``text`` and ``markdown``. ``helpUri`` and the driver's ``informationUri`` are set only
+when the docs are published (``MD5LINT_DOCS_URL``, app.docs.docs_base); the markdown's citations
+are then links too, else plain text. Each result carries the diagnostic's help line and fix in
+``properties`` (SARIF ``fixes`` need the edits themselves, which reports do not hold).
+"""
 from __future__ import annotations
 
 import json
@@ -25,15 +33,17 @@ def artifact_uri(path: str) -> dict:
         return {"uri": p.as_uri()}
 
 
-def rule_descriptor(r) -> dict:
+def rule_descriptor(r, base: str | None = None) -> dict:
     from app import docs
-    return {
+    links = docs.absolute_links(base) if base else docs.PLAIN
+    what = docs.plain_section(r, "What it does") or r.summary or r.name
+    desc = {
         "id": r.code,
         "name": r.name,
         "shortDescription": {"text": r.summary or r.name},
-        "fullDescription": {"text": docs.plain_section(r, "What it does") or r.summary or r.name},
-        "help": {"text": docs.rule_text(r), "markdown": docs.rule_markdown(r, heading_level=2)},
-        "helpUri": docs.rule_url(r),
+        "fullDescription": {"text": what, "markdown": docs.link_citations(what, links)},
+        "help": {"text": docs.rule_text(r),
+                 "markdown": docs.rule_markdown(r, heading_level=2, links=links, references=True)},
         "defaultConfiguration": {"level": LEVEL[r.severity]},
         "properties": {
             "tags": ["md5", *sorted(r.targets)],
@@ -41,11 +51,15 @@ def rule_descriptor(r) -> dict:
             "problem.severity": {"error": "error", "warning": "warning", "info": "recommendation"}[r.severity],
         },
     }
+    if base:
+        desc["helpUri"] = docs.rule_url(r)
+    return desc
 
 
 def build(report) -> dict:
-    from app import __version__
+    from app import __version__, docs
     from rules import registry
+    base = docs.docs_base()
     rules = list(registry.all_rules())
     index = {r.code: i for i, r in enumerate(rules)}
     results = []
@@ -58,30 +72,32 @@ def build(report) -> dict:
                            "endLine": d.end_line, "endColumn": d.end_column}}}
             if d.path:
                 loc["logicalLocations"] = [{"fullyQualifiedName": d.path, "kind": "member"}]
+            props = {"rule": d.rule}
+            if d.help:
+                props["help"] = d.help
+            if d.fix is not None:
+                props["fix"] = {"applicability": d.fix.applicability, "title": d.fix.title}
             res = {"ruleId": d.code, "level": LEVEL[d.severity], "message": {"text": d.message},
-                   "locations": [loc], "properties": {"rule": d.rule}}
+                   "locations": [loc], "properties": props}
             if d.code in index:
                 res["ruleIndex"] = index[d.code]
             results.append(res)
+    driver = {
+        "name": "md5lint",
+        "version": __version__,
+        "semanticVersion": __version__.split("+")[0],
+        "rules": [rule_descriptor(r, base) for r in rules],
+    }
+    if base:
+        driver["informationUri"] = f"{base}/README.md"
     run = {
-        "tool": {"driver": {
-            "name": "md5lint",
-            "version": __version__,
-            "semanticVersion": __version__.split("+")[0],
-            "informationUri": _information_uri(),
-            "rules": [rule_descriptor(r) for r in rules],
-        }},
+        "tool": {"driver": driver},
         "originalUriBaseIds": {"%SRCROOT%": {"uri": Path.cwd().as_uri() + "/"}},
         "columnKind": "unicodeCodePoints",
         "invocations": [{"executionSuccessful": True}],
         "results": results,
     }
     return {"$schema": SCHEMA, "version": "2.1.0", "runs": [run]}
-
-
-def _information_uri() -> str:
-    from app import docs
-    return docs.project_url()
 
 
 def render(ctx) -> str:

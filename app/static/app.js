@@ -1,5 +1,6 @@
 // md5lint web page: send the chosen files to POST /validate and show the report, worst first;
-// POST /preview for the 3D view (viewer.js); POST /report/sarif to download the report as SARIF.
+// POST /preview for the 3D view (viewer.js); POST /report/sarif to download the report as SARIF;
+// POST /fix when findings can be fixed: each changed file's diff, and the fixed file to download.
 // Everything is built with textContent and setAttribute (never innerHTML): file names, messages,
 // paths, help lines and source lines are untrusted text.
 "use strict";
@@ -89,6 +90,8 @@ async function validate() {
   if (!current.length) return;
   $("error").hidden = true;
   $("result").hidden = true;
+  $("fixes").hidden = true;
+  $("fixbar").hidden = true;
   $("status").textContent = `Checking ${plural(current.length, "file")}…`;
   document.body.dataset.state = "busy";
   const preview = loadPreview();          // in parallel: the report does not wait for the 3D view
@@ -102,6 +105,7 @@ async function validate() {
     performance.mark("md5lint:report-json");
     $("status").textContent = "";
     render(report, text);
+    offerFixes(report);
     document.body.dataset.state = "done";
     preview.then((ok) => ok && afterPreview());
   } catch (e) {
@@ -567,6 +571,126 @@ async function downloadSarif() {
   }
 }
 
+// ---- fixes (POST /fix): offered after a check; a diff and a download per changed file -----------
+const DIFF_LINES = 3000;       // diff lines shown per file (the download is always the whole file)
+const fixState = { result: null, busy: false };
+
+function fixableCounts(report) {
+  let safe = 0, unsafe = 0;
+  for (const f of report.files) for (const d of f.diagnostics) {
+    if (!d.fix) continue;
+    if (d.fix.applicability === "safe") safe++; else unsafe++;
+  }
+  return { safe, unsafe };
+}
+
+function offerFixes(report) {
+  const { safe, unsafe } = fixableCounts(report);
+  const n = safe + unsafe;
+  $("fixbar").hidden = !n;
+  $("fix-note").textContent = n ? `${plural(n, "finding")} can be fixed` +
+    (unsafe ? ` (${unsafe.toLocaleString("en")} only by an unsafe fix, which changes what the engine does)` : "") : "";
+  $("fix-safe").disabled = fixState.busy || !safe;
+  $("fix-unsafe").disabled = fixState.busy || !unsafe;
+}
+
+async function runFix(unsafe) {
+  if (!current.length || fixState.busy) return;
+  fixState.busy = true;
+  offerFixes(state.report);
+  $("error").hidden = true;
+  $("status").textContent = `Fixing ${plural(current.length, "file")}…`;
+  document.body.dataset.fix = "busy";
+  try {
+    const resp = await fetch(`/fix?${query()}&unsafe_fixes=${unsafe}`,
+                             { method: "POST", body: uploadForm(), headers: authHeaders() });
+    if (!resp.ok) throw new Error(await problemText(resp));
+    const result = await resp.json();
+    $("status").textContent = "";
+    renderFixes(result, unsafe);
+    document.body.dataset.fix = "done";
+  } catch (e) {
+    $("status").textContent = "";
+    $("error").textContent = "The files could not be fixed. " + e.message;
+    $("error").hidden = false;
+    document.body.dataset.fix = "failed";
+  } finally {
+    fixState.busy = false;
+    if (state.report) offerFixes(state.report);
+  }
+}
+
+function bytesOf(b64) {
+  const bin = atob(b64);
+  const out = new Uint8Array(bin.length);
+  for (let i = 0; i < bin.length; i++) out[i] = bin.charCodeAt(i);
+  return out;
+}
+
+function diffView(text) {
+  const pre = el("pre", { class: "diff" });
+  const lines = text.split("\n");
+  if (lines.length && lines[lines.length - 1] === "") lines.pop();
+  for (const raw of lines.slice(0, DIFF_LINES)) {
+    const line = raw.replace(/\r$/, "");
+    const cls = line.startsWith("+++") || line.startsWith("---") ? "meta" : line.startsWith("@@") ? "hunk"
+      : line[0] === "+" ? "add" : line[0] === "-" ? "del" : null;
+    pre.append(el("span", { class: cls, text: line || " " }));
+  }
+  if (lines.length > DIFF_LINES)
+    pre.append(el("span", { class: "meta", text: `… ${plural(lines.length - DIFF_LINES, "more line")} (the download has them all)` }));
+  return pre;
+}
+
+function renderFixes(result, unsafe) {
+  fixState.result = result;
+  const box = $("fix-files");
+  box.textContent = "";
+  let fixed = 0, files = 0;
+  for (const f of result.files) {
+    const n = Object.values(f.fixed).reduce((a, b) => a + b, 0);
+    if (f.changed) { fixed += n; files++; }
+    if (!f.changed && !f.refused && !f.errors.length) continue;
+    const sec = el("div", { class: "fixed-file", "data-path": f.path });
+    const head = el("h3", {}, el("span", { class: "file-name", text: f.path }));
+    if (f.changed) {
+      const dl = el("button", { type: "button", class: "secondary small download-fixed", text: "Download fixed file" });
+      dl.addEventListener("click", () => saveBlob(new Blob([bytesOf(f.content)], { type: "application/octet-stream" }), f.path));
+      head.append(dl);
+    }
+    sec.append(head);
+    if (n) sec.append(el("p", { class: "fixed-rules", text: Object.entries(f.fixed).map(([code, k]) => `${code} ×${k}`).join(", ") +
+                                (f.unsafe ? ` (${f.unsafe.toLocaleString("en")} unsafe)` : "") }));
+    if (f.refused) sec.append(el("p", { class: "fix-refused", text: f.refused }));
+    for (const e of f.errors) sec.append(el("p", { class: "fix-refused", text: e }));
+    if (f.changed) sec.append(diffView(f.diff + (f.diff_truncated ? "\n… (diff cut)" : "")));
+    box.append(sec);
+  }
+  const s = result.report.summary;
+  const left = s.errors + s.warnings + s.infos;
+  $("fix-summary").textContent = (fixed
+    ? `Fixed ${plural(fixed, "finding")} in ${plural(files, "file")}${unsafe ? " (unsafe fixes included)" : ""}; `
+    : "Nothing could be fixed; ") + `${plural(left, "finding")} ${left === 1 ? "remains" : "remain"}` +
+    (fixed ? ` — the fixed files are ${result.report.verdict}.` : ".");
+  $("fix-recheck").hidden = !files;
+  $("fixes").hidden = false;
+  $("fixes").scrollIntoView({ block: "nearest" });
+}
+
+// the fixed files replace the chosen ones, and are checked again
+async function recheckFixed() {
+  const r = fixState.result;
+  if (!r) return;
+  const byName = new Map(r.files.filter((f) => f.changed).map((f) => [f.path, f]));
+  current = current.map((c) => {
+    const f = byName.get(c.name);
+    if (!f) return c;
+    const bytes = bytesOf(f.content);
+    return { file: new File([bytes], c.name, { type: "application/octet-stream" }), name: c.name, bytes, lines: null };
+  });
+  await validate();
+}
+
 // ---- picking files ------------------------------------------------------------------------------
 async function take(fileList) {
   const files = [...fileList];
@@ -614,6 +738,9 @@ function init() {
   $("rule-filter").addEventListener("change", (e) => { state.filter.rule = e.target.value; if (state.model) renderFiles(); });
   $("download-json").addEventListener("click", downloadJson);
   $("download-sarif").addEventListener("click", downloadSarif);
+  $("fix-safe").addEventListener("click", () => runFix(false));
+  $("fix-unsafe").addEventListener("click", () => runFix(true));
+  $("fix-recheck").addEventListener("click", recheckFixed);
   const files = $("files");
   files.addEventListener("click", onFindingClick);
   files.addEventListener("keydown", (e) => {
