@@ -84,7 +84,7 @@ from rules.base import Finding, Fix, NoOptions, rule
 from rules.context import LintContext
 
 
-@rule(code="MD206", name="element-index-mismatch", severity="warning", targets=("md5mesh",), fix="always",
+@rule(code="MD206", name="element-index-mismatch", severity="info", targets=("md5mesh",), fix="always",
       help="Renumber the records 0, 1, 2 ... in file order (other loaders index by this number)")
 def check(ctx: LintContext, options: NoOptions) -> Iterator[Finding]:
     if not body_readable(ctx):
