@@ -234,6 +234,7 @@ class SkinTree:
     order: np.ndarray       # Morton rank -> vertex
     levels: list[_Level]    # levels[0] = leaves ... levels[-1] = root
     omax: np.ndarray        # (J,) largest weight offset length per joint
+    sample: np.ndarray      # vertices whose exact excess bounds the search (_sample_vertices)
 
 
 def _morton(p: np.ndarray) -> np.ndarray:
@@ -335,7 +336,7 @@ def build_tree(skin: MeshSkin) -> SkinTree:
         size *= FANOUT
     omax = np.zeros(nj)
     np.maximum.at(omax, skin.joint, np.nan_to_num(np.linalg.norm(skin.offset, axis=1), nan=np.inf))
-    return SkinTree(skin, order, levels, omax)
+    return SkinTree(skin, order, levels, omax, _sample_vertices(skin))
 
 
 # ------------------------------------------------------------------------------------------ bounds
@@ -419,14 +420,16 @@ GROUPS = (16, 4)      # frame groups bounded together (interval poses), largest 
 GROUP_SLACK = 3.0     # a group is used when its (crude) pose-spread estimate stays below this (units)
 
 
-def _items(r, t, bmin, bmax, tol, omax):
+def _items(r, t, bmin, bmax, tol, omax, known):
     """Pose items: the F single frames, then every aligned group of GROUPS[k] consecutive frames as
     intervals (centre ± radius). Returns (pose tuple, limits (items, 6), first frame (items,),
-    length (items,), start items (the coarsest items whose pose spread is small enough))."""
+    length (items,), start items (the coarsest items whose pose spread is small enough)).
+    A frame's limit is where a vertex would exceed the tolerance and ``known`` (F, 6), the excess
+    some vertex is known to reach (a group's limit is the least of its frames')."""
     nf = r.shape[0]
     c = t[:, 0].copy()                                       # root translation
     tp = t - c[:, None, :]
-    lim = np.concatenate([-(bmin - c), bmax - c], axis=1) + tol
+    lim = np.concatenate([-(bmin - c), bmax - c], axis=1) + tol + np.maximum(0.0, known - tol)
     rc, rr, tc, trr, cc, cr = [r], [np.zeros_like(r)], [tp], [np.zeros_like(tp)], [c], [np.zeros_like(c)]
     lims, first, length = [lim], [np.arange(nf)], [np.ones(nf, np.int64)]
     spread_ok = {}
@@ -475,7 +478,11 @@ def bounds_excess(tree: SkinTree, r, t, bmin, bmax, tol: float) -> np.ndarray:
     out = np.full((nf, 6), -np.inf)
     if not nf:
         return out
-    pose, lim, first, length, item, offsets = _items(r, t, bmin, bmax, tol, tree.omax)
+    # exact excess of a few sample vertices per frame: a node can only matter where it could beat
+    # them, so when most of the mesh is outside the bounds (the worst case) the search still
+    # descends only towards the vertices that decide the maximum, not to every leaf
+    known = _sample_excess(tree, r, t, bmin, bmax)
+    pose, lim, first, length, item, offsets = _items(r, t, bmin, bmax, tol, tree.omax, known)
     root = len(tree.levels) - 1
     pn = np.zeros(item.size, np.int64)
     mask = np.ones((item.size, 6), bool)
@@ -534,7 +541,47 @@ def bounds_excess(tree: SkinTree, r, t, bmin, bmax, tol: float) -> np.ndarray:
         pos = skin_vertices(tree.skin, r, t, vf, vi)
         ex = np.where(vm, _excess_of(pos, bmin[vf], bmax[vf]), -np.inf)
         np.maximum.at(out, vf, ex)
-    return out
+    return np.maximum(out, known)
+
+
+SAMPLE_RANDOM = 16    # vertices sampled at random, besides the bind pose's extremes in 26 directions
+
+
+_DIRECTIONS = np.array([(x, y, z) for x in (-1, 0, 1) for y in (-1, 0, 1) for z in (-1, 0, 1) if x or y or z],
+                       float)   # a cube's faces, edges and corners
+
+
+def _extremes(pos: np.ndarray) -> np.ndarray:
+    """The vertices (rows of ``pos``) farthest along each of the 26 directions."""
+    with np.errstate(invalid="ignore"):
+        return (np.nan_to_num(pos, nan=0.0, posinf=0.0, neginf=0.0) @ _DIRECTIONS.T).argmax(axis=0)
+
+
+def _sample_vertices(skin: MeshSkin) -> np.ndarray:
+    """A few vertices likely to be extreme in many poses: the bind pose's extremes and a fixed
+    random handful (each batch of frames adds its first frame's extremes)."""
+    nv = skin.nverts
+    if not nv:
+        return np.zeros(0, np.int64)
+    rng = np.random.default_rng(0)
+    return np.unique(np.concatenate([_extremes(skin.bind), rng.integers(0, nv, min(SAMPLE_RANDOM, nv))]))
+
+
+def _sample_excess(tree: SkinTree, r, t, bmin, bmax) -> np.ndarray:
+    """(F, 6) the worst exact excess of the sample vertices in each frame (-inf where not finite):
+    the tree's sample plus the extremes of the first frame's skinned mesh (one frame skinned whole,
+    so the sample fits the anim's poses, not only the bind pose)."""
+    nf, nv = bmin.shape[0], tree.skin.nverts
+    if not nv:
+        return np.full((nf, 6), -np.inf)
+    with np.errstate(invalid="ignore", over="ignore"):
+        first = skin_vertices(tree.skin, r, t, np.zeros(nv, np.int64), np.arange(nv))
+        vs = np.union1d(tree.sample, _extremes(first))
+        vf = np.repeat(np.arange(nf), vs.size)
+        vi = np.tile(vs, nf)
+        ex = _excess_of(skin_vertices(tree.skin, r, t, vf, vi), bmin[vf], bmax[vf]).reshape(nf, vs.size, 6)
+        best = ex.max(axis=1)
+    return np.where(np.isfinite(best), best, -np.inf)
 
 
 def pose_arrays(anim, parents: np.ndarray):
