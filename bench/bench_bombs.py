@@ -100,7 +100,8 @@ def pair_outside_bounds_tiny_frames(size):
                     for i, (n, p) in enumerate(zip(mesh.names, mesh.parents.tolist())))
     base = b"".join(b"\t( 0 0 0 ) ( 0 0 0 )\n" for _ in range(nj))
     nf = max(1, (size // 2) // len(b"frame 00000 {\n\t0.5\n}\n\t( 0 0 0 ) ( 0.001 0.001 0.001 )\n"))
-    frames = b"".join(b"frame %d {\n\t%d.5\n}\n" % (i, i % 10) for i in range(nf))
+    # every frame distinct (a root Tx of its own), so no two frames can share their computation
+    frames = b"".join(b"frame %d {\n\t%d.%d\n}\n" % (i, i % 10, i) for i in range(nf))
     bounds = b"\t( 0 0 0 ) ( 0.001 0.001 0.001 )\n" * nf
     anim = _anim(nf, hier, nj, bounds, base, frames, 1)
     return [("pair/gen.md5mesh", mesh.data), ("pair/gen_idle.md5anim", anim)], None

@@ -96,3 +96,41 @@ def test_fast_bounds_with_tight_bounds_clear_everything():
     ex = S.bounds_excess(S.build_tree(skin), r, t, pos.min(axis=1), bmax, 1.0)
     assert np.flatnonzero((ex > 1.0).any(axis=1)).tolist() == [11]
     assert np.isclose(ex[11, 5], 3.0)
+
+
+def test_fast_bounds_when_every_vertex_is_outside_every_frame():
+    """The worst case for the search (issue #9): tiny bounds, the whole mesh outside in every frame.
+    The sampled lower bound prunes the search; the excess is still exact on every side."""
+    rng = np.random.default_rng(11)
+    skin, r, t, bmin, bmax = _random_pair(rng, nf=40)
+    bmin, bmax = np.zeros_like(bmin), np.full_like(bmax, 0.001)
+    naive = S.bounds_excess_naive(skin, r, t, bmin, bmax)
+    fast = S.bounds_excess(S.build_tree(skin), r, t, bmin, bmax, 1.0)
+    sel = naive > 1.0
+    assert sel.mean() > 0.8 and ((fast > 1.0) == sel).all()
+    assert np.allclose(naive[sel], fast[sel], rtol=0, atol=1e-9)
+
+
+def test_repeated_frames_are_computed_once_with_the_same_result():
+    """Frames with the same values and bounds share one computation; a repeated value with other
+    bounds, and every distinct frame, still get their own excess."""
+    rng = np.random.default_rng(5)
+    skin, *_ = _random_pair(rng, nf=2)
+    tree = S.build_tree(skin)
+    nj = skin.parents.size
+    flags = np.zeros(nj, np.int64)
+    flags[0] = 1                                   # only the root's Tx is animated
+    starts = np.zeros(nj, np.int64)
+    base = np.concatenate([rng.normal(0, 4, (nj, 3)), np.clip(rng.normal(0, 0.3, (nj, 3)), -0.6, 0.6)], axis=1)
+    base[0, :3] = 0
+    values = np.array([0.0, 5.0, 0.0, 0.0, 9.0, 5.0, 0.0, 9.0, 0.0, 0.0])[:, None]
+    bounds = np.tile([-3.0, -3.0, -3.0, 3.0, 3.0, 3.0], (values.shape[0], 1))
+    bounds[8] = [-1, -1, -1, 1, 1, 1]              # the same pose as frame 0, other bounds
+    pose = (flags, starts, base, values)
+    got = S.frame_bounds_excess(tree, pose, skin.parents, bounds, 1.0, naive=True)
+    one = [S.frame_bounds_excess(tree, (flags, starts, base, values[f:f + 1]), skin.parents, bounds[f:f + 1],
+                                 1.0, naive=True)[0] for f in range(values.shape[0])]
+    assert np.array_equal(got, np.array(one))
+    assert not np.array_equal(got[8], got[0])
+    first, back = S._distinct_frames(flags, starts, values, bounds, values.shape[0])
+    assert first.tolist() == [0, 1, 4, 8] and back.tolist() == [0, 1, 0, 0, 2, 1, 0, 2, 3, 0]

@@ -126,7 +126,7 @@ def model_poses(local: np.ndarray, parents: np.ndarray) -> tuple[np.ndarray, np.
             r[:, j] = rl[:, j]
             t[:, j] = tl[:, j]
         else:
-            r[:, j] = np.einsum("fab,fbc->fac", r[:, p], rl[:, j])
+            r[:, j] = np.matmul(r[:, p], rl[:, j])
             t[:, j] = t[:, p] + _mat_vec(r[:, p], tl[:, j])
     return r, t
 
@@ -471,7 +471,7 @@ def _items(r, t, bmin, bmax, tol, omax, known):
         np.concatenate(start).astype(np.int64), offsets
 
 
-def bounds_excess(tree: SkinTree, r, t, bmin, bmax, tol: float) -> np.ndarray:
+def bounds_excess(tree: SkinTree, r, t, bmin, bmax, tol: float, sample: np.ndarray | None = None) -> np.ndarray:
     """(F, 6) worst excess per frame and side, exact wherever it is above ``tol`` (elsewhere a
     value <= tol, or -inf). ``r``, ``t``: model-space poses of these F frames."""
     nf = bmin.shape[0]
@@ -481,7 +481,7 @@ def bounds_excess(tree: SkinTree, r, t, bmin, bmax, tol: float) -> np.ndarray:
     # exact excess of a few sample vertices per frame: a node can only matter where it could beat
     # them, so when most of the mesh is outside the bounds (the worst case) the search still
     # descends only towards the vertices that decide the maximum, not to every leaf
-    known = _sample_excess(tree, r, t, bmin, bmax)
+    known = _sample_excess(tree, r, t, bmin, bmax, sample_of(tree, r, t) if sample is None else sample)
     pose, lim, first, length, item, offsets = _items(r, t, bmin, bmax, tol, tree.omax, known)
     root = len(tree.levels) - 1
     pn = np.zeros(item.size, np.int64)
@@ -567,16 +567,24 @@ def _sample_vertices(skin: MeshSkin) -> np.ndarray:
     return np.unique(np.concatenate([_extremes(skin.bind), rng.integers(0, nv, min(SAMPLE_RANDOM, nv))]))
 
 
-def _sample_excess(tree: SkinTree, r, t, bmin, bmax) -> np.ndarray:
-    """(F, 6) the worst exact excess of the sample vertices in each frame (-inf where not finite):
-    the tree's sample plus the extremes of the first frame's skinned mesh (one frame skinned whole,
-    so the sample fits the anim's poses, not only the bind pose)."""
-    nf, nv = bmin.shape[0], tree.skin.nverts
-    if not nv:
-        return np.full((nf, 6), -np.inf)
+def sample_of(tree: SkinTree, r, t) -> np.ndarray:
+    """The vertices whose exact excess bounds the search: the tree's sample plus the extremes of
+    the first frame's skinned mesh (one frame skinned whole, so that the sample fits the anim's
+    poses, not only the bind pose)."""
+    nv = tree.skin.nverts
+    if not nv or not r.shape[0]:
+        return tree.sample
     with np.errstate(invalid="ignore", over="ignore"):
         first = skin_vertices(tree.skin, r, t, np.zeros(nv, np.int64), np.arange(nv))
-        vs = np.union1d(tree.sample, _extremes(first))
+    return np.union1d(tree.sample, _extremes(first))
+
+
+def _sample_excess(tree: SkinTree, r, t, bmin, bmax, vs: np.ndarray) -> np.ndarray:
+    """(F, 6) the worst exact excess of the vertices ``vs`` in each frame (-inf where not finite)."""
+    nf = bmin.shape[0]
+    if not vs.size:
+        return np.full((nf, 6), -np.inf)
+    with np.errstate(invalid="ignore", over="ignore"):
         vf = np.repeat(np.arange(nf), vs.size)
         vi = np.tile(vs, nf)
         ex = _excess_of(skin_vertices(tree.skin, r, t, vf, vi), bmin[vf], bmax[vf]).reshape(nf, vs.size, 6)
@@ -606,18 +614,46 @@ def pose_arrays(anim, parents: np.ndarray):
 
 def frame_bounds_excess(tree: SkinTree, pose, parents: np.ndarray, bounds: np.ndarray, tol: float,
                         naive: bool = False, batch: int = BATCH) -> np.ndarray:
-    """(F, 6) excess for every frame (F = min(frames, bounds rows)), batched."""
+    """(F, 6) excess for every frame (F = min(frames, bounds rows)), batched. Frames written with
+    the same values and the same bounds have the same excess: each is computed once (held poses,
+    and anims whose frames animate nothing, cost one frame instead of joints x frames)."""
     flags, starts, base, mat = pose
     nf = min(mat.shape[0], bounds.shape[0])
-    out = np.full((nf, 6), -np.inf)
-    for a in range(0, nf, batch):
-        b = min(nf, a + batch)
-        # one frame more: the engine reads frames as one flat array (an overrun reads the next frame)
-        local = engine_local_poses(flags, starts, base, mat[a:b + 1])[: b - a]
+    first, back = _distinct_frames(flags, starts, mat, bounds, nf)
+    out = np.full((first.size, 6), -np.inf)
+    sample = None       # chosen in the first batch, used by all (skinning a whole frame per batch
+    for a in range(0, first.size, batch):   # would cost vertices x frames / batch)
+        b = min(first.size, a + batch)
+        sel = first[a:b]
+        if back is None:
+            # one frame more: the engine reads frames as one flat array (an overrun reads the next frame)
+            local = engine_local_poses(flags, starts, base, mat[sel[0]:sel[-1] + 2])[: b - a]
+        else:
+            local = engine_local_poses(flags, starts, base, mat[sel])
         r, t = model_poses(local, parents)
-        bmin, bmax = bounds[a:b, 0:3], bounds[a:b, 3:6]
+        bmin, bmax = bounds[sel, 0:3], bounds[sel, 3:6]
         if naive:
             out[a:b] = bounds_excess_naive(tree.skin, r, t, bmin, bmax)
         else:
-            out[a:b] = bounds_excess(tree, r, t, bmin, bmax, tol)
-    return out
+            if sample is None:
+                sample = sample_of(tree, r, t)
+            out[a:b] = bounds_excess(tree, r, t, bmin, bmax, tol, sample)
+    return out if back is None else out[back]
+
+
+def _distinct_frames(flags, starts, mat: np.ndarray, bounds: np.ndarray, nf: int):
+    """(the first frame of each distinct (values, bounds) row, frame -> its distinct row), or
+    (every frame, None) when a joint's components run past the frame (then a pose also reads the
+    next frame's values) or when the frames are nearly all distinct."""
+    width = mat.shape[1]
+    used = np.asarray(starts, np.int64) + np.array([bin(int(f) & 63).count("1") for f in flags], np.int64)
+    if used.size and int(used.max()) > width:
+        return np.arange(nf), None
+    keys = np.ascontiguousarray(np.concatenate([mat[:nf], bounds[:nf]], axis=1))
+    seen: dict[bytes, int] = {}
+    back = np.fromiter((seen.setdefault(row.tobytes(), len(seen)) for row in keys), np.int64, nf)
+    if len(seen) > nf // 2:
+        return np.arange(nf), None
+    first = np.full(len(seen), nf, np.int64)
+    np.minimum.at(first, back, np.arange(nf))
+    return first, back
