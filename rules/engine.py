@@ -102,11 +102,13 @@ def run_rules(ctx: LintContext, rc: ResolvedConfig, target: str, omitted: Counte
     findings: the failure is reported as MD902 internal-error and the other rules still run.
 
     A rule's findings past ``cap`` (at most ``RULE_CAP``) in one file (hostile or wildly broken
-    input) are counted per severity into ``omitted`` instead of being built and listed, so memory
-    and time stay bounded and the counts stay exact. ``fixes`` (when given) collects
+    input), and any finding once ``cap`` findings at least as severe are built, are counted per
+    severity into ``omitted`` instead of being built and listed (the file could not list them:
+    ``finish`` keeps the most severe), so memory and time stay bounded and the counts stay exact. ``fixes`` (when given) collects
     id(diagnostic) -> (diagnostic, Fix) for app/fix.py."""
     doc = ctx.doc
     out: list[Diagnostic] = []
+    built = dict.fromkeys(SEVERITY_RANK, 0)     # findings built so far, per severity
     for r in rc.rules:
         if target not in r.targets or r.code == INTERNAL_ERROR:
             continue
@@ -114,9 +116,11 @@ def run_rules(ctx: LintContext, rc: ResolvedConfig, target: str, omitted: Counte
         try:
             for f in r.check(ctx, rc.options[r.code]):
                 level = rc.level(r, doc.kind, f.severity)
-                if len(found) >= cap:
-                    omitted[level] += 1
+                rank = SEVERITY_RANK[level]
+                if len(found) >= cap or sum(n for lv, n in built.items() if SEVERITY_RANK[lv] >= rank) >= cap:
+                    omitted[level] += 1     # the file cannot list it: as many as severe are listed already
                     continue
+                built[level] += 1
                 d = diagnostic(r, f, doc.source, level)
                 found.append(d)
                 if fixes is not None and f.fix is not None:

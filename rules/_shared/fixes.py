@@ -12,13 +12,16 @@ import math
 import re
 from collections import Counter
 from dataclasses import dataclass
-from decimal import ROUND_CEILING, ROUND_DOWN, ROUND_FLOOR, ROUND_HALF_EVEN, Decimal
+from decimal import ROUND_CEILING, ROUND_DOWN, ROUND_FLOOR, ROUND_HALF_EVEN, Context, Decimal, localcontext
 
 from rules.base import Edit
 from schemas.lexer import locate_token
 
 _FLOAT = re.compile(rb"(?<![\w.])-?\d+\.(\d+)(?![\w.])")
 _SAMPLE = 1 << 16
+MAX_DECIMALS = 30       # a style never writes more (float64 holds 17 significant digits)
+# exact decimal arithmetic for any finite float (up to 309 integer digits) at MAX_DECIMALS
+_EXACT = Context(prec=400, Emax=999, Emin=-999)
 
 
 @dataclass(frozen=True)
@@ -36,7 +39,7 @@ class NumberStyle:
         counts = Counter(found)
         common, n = counts.most_common(1)[0]
         if n >= 0.9 * len(found) and common >= 2 and len(counts) <= 2:
-            return cls(common, True)
+            return cls(min(common, MAX_DECIMALS), True)
         return cls(min(10, max(found)), False)
 
     def format(self, value: float, rounding=ROUND_HALF_EVEN) -> bytes:
@@ -44,7 +47,8 @@ class NumberStyle:
         ROUND_CEILING round outward for bounds)."""
         if not math.isfinite(value):
             raise ValueError("cannot write a non-finite number")
-        q = Decimal(value).quantize(Decimal(1).scaleb(-self.decimals), rounding=rounding)
+        with localcontext(_EXACT):
+            q = Decimal(value).quantize(Decimal(1).scaleb(-self.decimals), rounding=rounding)
         if q == 0:
             q = abs(q)                      # never '-0'
         text = f"{q:.{self.decimals}f}"
@@ -57,7 +61,7 @@ class NumberStyle:
     def at_least(self, decimals: int) -> "NumberStyle":
         """This style with at least ``decimals`` digits where the style allows it (a stripped style
         writes as many as a value needs; a fixed one keeps its width)."""
-        return self if self.fixed or self.decimals >= decimals else NumberStyle(decimals, False)
+        return self if self.fixed or self.decimals >= decimals else NumberStyle(min(decimals, MAX_DECIMALS), False)
 
     def floor(self, value: float) -> bytes:
         return self.format(value, ROUND_FLOOR)
@@ -100,10 +104,11 @@ def normalised_biases(style: NumberStyle, biases) -> list[bytes] | None:
     total = sum(b)
     if not b or total <= 0 or any(not math.isfinite(x) or x <= 0 for x in b):
         return None
-    step = Decimal(1).scaleb(-style.decimals)
-    q = [(Decimal(x / total)).quantize(step, rounding=ROUND_HALF_EVEN) for x in b]
-    big = max(range(len(q)), key=lambda k: q[k])
-    q[big] = Decimal(1) - (sum(q) - q[big])
+    with localcontext(_EXACT):
+        step = Decimal(1).scaleb(-style.decimals)
+        q = [(Decimal(x / total)).quantize(step, rounding=ROUND_HALF_EVEN) for x in b]
+        big = max(range(len(q)), key=lambda k: q[k])
+        q[big] = Decimal(1) - (sum(q) - q[big])
     if any(v <= 0 for v in q):
         return None
     return [_decimal(style, v) for v in q]

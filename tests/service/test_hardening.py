@@ -171,18 +171,19 @@ def post_small(srv: Server, timeout: float = 60) -> httpx.Response:
 
 @pytest.fixture(scope="module")
 def bomb() -> list[tuple[str, bytes]]:
-    """A mesh and an anim whose bounds are all far too small: ~3-5 CPU-s and ~0.5 GB to check."""
-    m = make_mesh(verts=20000)
+    """A 24 MB mesh and an anim whose bounds are all too small: ~2-4 CPU-s and ~250 MB to check
+    (an honest job, only larger than the budgets these tests set)."""
+    m = make_mesh(verts=100000)
     return [("bomb.md5mesh", m.data),
-            ("bomb.md5anim", make_anim(m, frames=80, bounds="joints", pad=-50).data)]
+            ("bomb.md5anim", make_anim(m, frames=300, bounds="joints", pad=-50).data)]
 
 
 @pytest.fixture(scope="module")
 def big_bomb() -> list[tuple[str, bytes]]:
-    """The same with 400 frames: ~30 CPU-s, far longer than any test waits."""
-    m = make_mesh(verts=20000)
+    """The same with 6,000 frames: ~20 CPU-s, longer than the tests wait for it."""
+    m = make_mesh(verts=100000)
     return [("big.md5mesh", m.data),
-            ("big.md5anim", make_anim(m, frames=400, bounds="joints", pad=-50).data)]
+            ("big.md5anim", make_anim(m, frames=6000, bounds="joints", pad=-50).data)]
 
 
 @pytest.fixture(scope="module")
