@@ -21,7 +21,7 @@ from app import jobs
 from app.baseline import Baseline, BaselineError
 from app.config import Config, Discovery
 from app.errors import UsageError
-from app.inputs import Problem, collect, read_stdin as _read_stdin, unreadable_report
+from app.inputs import Problem, collect, read_stdin as _read_stdin, unmatched, unreadable_report
 from app.pipeline import crashed, fails, make_report
 from rules.engine import ConfigError
 
@@ -53,6 +53,7 @@ class Outcome:
     baseline_written: int | None = None
     skipped: list = field(default_factory=list)    # app.inputs.Skipped notices
     fixes: object | None = None     # app.fix.FixRun (--fix, --diff)
+    warnings: list = field(default_factory=list)   # inputs that match no model file (app.inputs.unmatched)
 
 
 class _Plans:
@@ -95,10 +96,12 @@ class _Work:
     items: list = field(default_factory=list)       # jobs.Item
     problems: list = field(default_factory=list)    # (index, plan, Problem)
     skipped: list = field(default_factory=list)
+    warnings: list = field(default_factory=list)
 
 
 def _work(req: CheckRequest, plans: _Plans, read_stdin) -> _Work:
-    got = collect(req.paths, mesh=req.mesh, stdin_name=req.stdin_name, read_stdin=read_stdin)
+    got = collect(req.paths, mesh=req.mesh, stdin_name=req.stdin_name, read_stdin=read_stdin,
+                  respect_gitignore=lambda p: plans.layer(p)[0].respects_gitignore, force_exclude=req.force_exclude)
     out = _Work()
     index = 0
     for s in got.entries:
@@ -114,6 +117,7 @@ def _work(req: CheckRequest, plans: _Plans, read_stdin) -> _Work:
                                        data=s.data, kind=s.kind, size=s.size, explicit=s.explicit))
         index += 1
     out.skipped = [s for s in got.skipped if not plans.layer(s.path)[0].excludes(s.path)]
+    out.warnings = unmatched(got, lambda p: plans.layer(p)[0].excludes(p), out.items)
     return out
 
 
@@ -250,7 +254,7 @@ def run(req: CheckRequest, read_stdin=_read_stdin) -> Outcome:
     else:              # the findings that remain
         failed = any(fails(fr, it.plan.fail_on) for it, fr in reports)
     code = 2 if bad or (fixed is not None and fixed.failed) else (1 if failed else 0)
-    return Outcome(make_report(frs), items, code, bad, written, work.skipped, fixed)
+    return Outcome(make_report(frs), items, code, bad, written, work.skipped, fixed, warnings=work.warnings)
 
 
 def _fix(req: CheckRequest, plans: _Plans, groups: list):

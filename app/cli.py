@@ -13,12 +13,12 @@ import argparse
 import os
 import sys
 
+from app.console import console_format, write_stdout
+from app.errors import UsageError
+
 FAIL_ON = ("error", "warning", "info", "never")   # schemas.report.FAIL_ON (not imported: keeps start-up light)
 
 FORMAT_NAMES = ("text", "concise", "json", "json-lines", "sarif", "github", "junit", "gitlab")
-
-
-from app.errors import UsageError
 
 
 class _Parser(argparse.ArgumentParser):
@@ -57,6 +57,9 @@ def build_parser() -> argparse.ArgumentParser:
     c.add_argument("--force-exclude", action="store_true",
                    help="apply the configuration's exclude globs to files named on the command line too "
                         "(as pre-commit passes them)")
+    c.add_argument("--respect-gitignore", action=argparse.BooleanOptionalAction, default=None,
+                   help="folder walks skip what .gitignore, .ignore and .git/info/exclude ignore "
+                        "(default: the configuration's respect-gitignore, else yes)")
     c.add_argument("--fail-on", choices=FAIL_ON,
                    help="lowest severity that makes the exit code 1 (default: error)")
     c.add_argument("--select", action="append", metavar="RULES",
@@ -115,7 +118,7 @@ def _request(args):
                                   disk_pairing=False if args.no_disk_pairing else None,
                                   disk_bounds=True if args.disk_bounds else None,
                                   fixable=_split(args.fixable) if args.fixable else None,
-                                  unfixable=_split(args.unfixable))
+                                  unfixable=_split(args.unfixable), respect_gitignore=args.respect_gitignore)
     except ConfigError as e:
         raise UsageError(str(e)) from None
     return CheckRequest(paths=list(args.paths), stdin_name=args.stdin_filename, mesh=args.mesh,
@@ -128,6 +131,7 @@ def _request(args):
 
 def cmd_check(args) -> int:
     from app import check
+    from app.console import emit
     from app.formats import parse_outputs
     try:
         outputs = parse_outputs(args.output)
@@ -135,18 +139,21 @@ def cmd_check(args) -> int:
         raise UsageError(str(e)) from None
     req = _request(args)
     if args.show_settings:
-        _write_stdout("\n".join(check.show_settings(req)) + "\n")
+        write_stdout("\n".join(check.show_settings(req)) + "\n")
         return 0
     outcome = check.run(req)   # stdin is read only for `-` (app.inputs.read_stdin)
+    for line in outcome.warnings:   # inputs that match no model file
+        print(line, file=sys.stderr)
     if outcome.baseline_written is not None:
         print(f"md5lint: wrote {outcome.baseline_written:,} findings to baseline {args.write_baseline}",
               file=sys.stderr)
     fx = outcome.fixes
     if fx is None or not fx.diff_mode:   # --diff: only the diff; fixing stdin: the report on stderr
-        _emit(args, outcome, outputs, err=fx is not None and fx.stdin is not None)
+        emit(outcome, outputs, fmt=console_format(args.format), statistics=args.statistics, color=args.color,
+             unsafe_fixes=args.unsafe_fixes, err=fx is not None and fx.stdin is not None)
     if fx is not None:   # the diff or the fixed stdin input, then the notes and the summary line
         out, notes = fx.console(outcome.report.summary, console_format(args.format) in ("text", "concise"))
-        _write_stdout(out)
+        write_stdout(out)
         for line in notes:
             print(line, file=sys.stderr)
     if outcome.crashed:   # a check crashed: the run is an internal failure, never a success
@@ -155,78 +162,23 @@ def cmd_check(args) -> int:
     return outcome.exit_code
 
 
-def _emit(args, outcome, outputs, err: bool = False) -> None:
-    from app.formats import RenderContext, notes_elsewhere, render, source_reader, write_files
-    source = source_reader({it.path: it.data for it in outcome.items if it.data is not None})
-    try:
-        write_files(outcome.report, outputs, source)
-    except OSError as e:
-        raise UsageError(f"--output: cannot write {e.filename}: {e}") from None
-    from app.formats import use_color
-    ctx = RenderContext(report=outcome.report, source=source, statistics=args.statistics, skipped=outcome.skipped,
-                        color=use_color(args.color, sys.stderr if err else sys.stdout),
-                        unsafe_fixes=getattr(args, "unsafe_fixes", False))
-    fmt = console_format(args.format)
-    (sys.stderr.write if err else _write_stdout)(render(fmt, ctx))
-    for line in notes_elsewhere(fmt, ctx):   # formats without room for notices: stderr
-        print(line, file=sys.stderr)
-
-
-def console_format(chosen: str | None) -> str:
-    """The console format: the one asked for, else workflow annotations inside GitHub Actions
-    (as yamllint does), else text."""
-    if chosen:
-        return chosen
-    return "github" if os.environ.get("GITHUB_ACTIONS") == "true" else "text"
-
-
-def _write_stdout(text: str | bytes) -> None:
-    try:
-        try:
-            if isinstance(text, bytes):     # a fixed file or a diff: byte-exact
-                sys.stdout.flush()
-                sys.stdout.buffer.write(text)
-            else:
-                sys.stdout.write(text)
-        except UnicodeEncodeError:   # a console that cannot show every character
-            sys.stdout.buffer.write(text.encode(sys.stdout.encoding or "utf-8", "backslashreplace"))
-        sys.stdout.flush()
-    except BrokenPipeError:   # `md5lint check | head`
-        try:
-            sys.stdout = open(os.devnull, "w")
-        except OSError:
-            pass
-
-
 # ---- rules / rule / serve ----------------------------------------------------------------
 
 def cmd_rules(args) -> int:
     from app import docs
-    _write_stdout(docs.render_catalogue(args.format))
+    write_stdout(docs.render_catalogue(args.format))
     return 0
 
 
 def cmd_rule(args) -> int:
     from app import docs
-    _write_stdout(docs.render_rule(args.name, args.format))
+    write_stdout(docs.render_rule(args.name, args.format))
     return 0
 
 
 def cmd_serve(args) -> int:
-    try:
-        import uvicorn
-    except ImportError:
-        raise UsageError("`md5lint serve` needs uvicorn (pip install uvicorn)") from None
-    from pydantic import ValidationError
-
-    from app.errors import settings_error
-    from app.settings import Settings, get_settings
-    try:
-        settings = get_settings()
-    except ValidationError as e:   # a bad MD5LINT_* value is the user's configuration, not a bug
-        raise settings_error(e, Settings) from None
-    uvicorn.run("app.main:app", host=args.host or settings.host, port=args.port or settings.port,
-                workers=args.workers or settings.workers)
+    from app.serve import serve
+    serve(host=args.host, port=args.port, workers=args.workers)
     return 0
 
 

@@ -27,7 +27,7 @@ from schemas.report import FAIL_ON, SEVERITIES
 CONFIG_NAMES = ("md5lint.toml", ".md5lint.toml", "pyproject.toml")
 KEYS = ("select", "extend-select", "ignore", "per-file-ignores", "severity", "fail-on",
         "max-diagnostics-per-file", "rules", "exclude", "disk-pairing", "disk-bounds", "pairs",
-        "fixable", "unfixable")
+        "fixable", "unfixable", "respect-gitignore")
 
 
 @dataclass(frozen=True)
@@ -49,6 +49,7 @@ class Config:
     pairs: tuple[tuple[str, tuple[str, ...]], ...] = ()   # mesh path or glob -> anim globs (relative to root)
     fixable: tuple[str, ...] | None = None   # rules --fix may fix (None: all)
     unfixable: tuple[str, ...] = ()          # rules --fix never fixes
+    respect_gitignore: bool | None = None    # folder walks skip what .gitignore/.ignore ignore (None: yes)
 
     @property
     def root(self) -> Path:
@@ -57,9 +58,11 @@ class Config:
 
     def with_cli(self, *, select=None, extend_select=(), ignore=(), fail_on=None,
                  severity=(), cap: int | None = None, disk_pairing: bool | None = None,
-                 disk_bounds: bool | None = None, fixable=None, unfixable=()) -> "Config":
+                 disk_bounds: bool | None = None, fixable=None, unfixable=(),
+                 respect_gitignore: bool | None = None) -> "Config":
         """CLI options over this layer: --select replaces, --extend-select/--ignore/--severity add,
-        --no-disk-pairing and --disk-bounds replace; --fixable replaces, --unfixable adds."""
+        --no-disk-pairing, --disk-bounds and --[no-]respect-gitignore replace; --fixable replaces,
+        --unfixable adds."""
         return replace(
             self,
             select=tuple(select) if select is not None else self.select,
@@ -71,7 +74,8 @@ class Config:
             disk_pairing=disk_pairing if disk_pairing is not None else self.disk_pairing,
             disk_bounds=disk_bounds if disk_bounds is not None else self.disk_bounds,
             fixable=tuple(fixable) if fixable is not None else self.fixable,
-            unfixable=(*self.unfixable, *unfixable))
+            unfixable=(*self.unfixable, *unfixable),
+            respect_gitignore=respect_gitignore if respect_gitignore is not None else self.respect_gitignore)
 
     # ---- to the engine -------------------------------------------------------------------
     def lint_config(self):
@@ -116,6 +120,11 @@ class Config:
                 return True
         return False
 
+    @property
+    def respects_gitignore(self) -> bool:
+        """Folder walks leave out what .gitignore, .ignore and .git/info/exclude ignore (app/inputs.py)."""
+        return self.respect_gitignore is not False
+
     def describe(self) -> dict[str, Any]:
         return {
             "source": str(self.source) if self.source else None,
@@ -124,6 +133,7 @@ class Config:
             "ignore": list(self.ignore),
             "per-file-ignores": {p: list(s) for p, s in self.per_file_ignores},
             "exclude": list(self.exclude),
+            "respect-gitignore": self.respects_gitignore,
             "severity": dict(self.severity),
             "fail-on": self.effective_fail_on,
             "max-diagnostics-per-file": self.cap,
@@ -161,7 +171,7 @@ def validate_selectors(values, where: str, origin: str = "command line") -> tupl
 
 
 def cli_overrides(*, select, extend_select, ignore, fail_on, severity, cap, disk_pairing, disk_bounds,
-                  fixable=None, unfixable=()) -> dict:
+                  fixable=None, unfixable=(), respect_gitignore=None) -> dict:
     """``Config.with_cli`` keywords from the command line's values (raises ConfigError). ``severity``
     is a list of RULE=LEVEL."""
     if cap is not None and cap < 0:
@@ -181,6 +191,7 @@ def cli_overrides(*, select, extend_select, ignore, fail_on, severity, cap, disk
         "cap": cap, "disk_pairing": disk_pairing, "disk_bounds": disk_bounds,
         "fixable": validate_selectors(fixable, "--fixable") if fixable is not None else None,
         "unfixable": validate_selectors(unfixable, "--unfixable"),
+        "respect_gitignore": respect_gitignore,
     }
 
 
@@ -248,6 +259,7 @@ _PARSERS = {
     "pairs": ("pairs", lambda v, origin: _pairs(v, origin)),
     "fixable": ("fixable", _selector_key("fixable")),
     "unfixable": ("unfixable", _selector_key("unfixable")),
+    "respect-gitignore": ("respect_gitignore", _flag("respect-gitignore")),
 }
 
 

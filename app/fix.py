@@ -457,8 +457,29 @@ def run_job(job: FixJob) -> list[FileResult]:
     """Fix one group (in a worker or in-process): read its files, fix them, write the changed ones
     (or diff them). A file that cannot be read gets an MD903 report; one that cannot be written is
     checked as it is on disk and says why."""
-    from app.inputs import unreadable_report
     group = job.group
+    items, inputs, seen, results = _read_group(group)
+    if not inputs:
+        return results
+    locked = {k: job.locked[it.index] for k, it in enumerate(items) if it.index in job.locked}
+    fixed, reports = fix_group(group.plan, inputs, group.mesh, job.selection, locked=locked)
+    failed_writes = False
+    mine = []
+    for it, ff, fr in zip(items, fixed, reports):
+        r, write_failed = _deliver(job, it, ff, fr, seen[it.index])
+        failed_writes = failed_writes or write_failed
+        mine.append(r)
+    if failed_writes:     # the report must be of what is on disk: check the group as it is now
+        _recheck_as_on_disk(group, items, fixed, mine)
+    for r in mine:
+        r.unsafe_fixable = unsafe_fixable(r.report, job.selection)
+    return results + mine
+
+
+def _read_group(group) -> tuple[list, list[InputFile], dict, list[FileResult]]:
+    """(the items read, their InputFiles, item index -> identity of the file read (None for data),
+    an MD903 FileResult for each item that could not be read)."""
+    from app.inputs import unreadable_report
     items, inputs, seen, results = [], [], {}, []
     for it in group.items:
         try:
@@ -471,43 +492,40 @@ def run_job(job: FixJob) -> list[FileResult]:
             continue
         items.append(it)
         inputs.append(InputFile(path=it.path, data=data, kind=it.kind))
-    if not inputs:
-        return results
-    locked = {k: job.locked[it.index] for k, it in enumerate(items) if it.index in job.locked}
-    fixed, reports = fix_group(group.plan, inputs, group.mesh, job.selection, locked=locked)
-    failed_writes = False
-    mine = []
-    for it, ff, fr in zip(items, fixed, reports):
-        r = FileResult(it.index, it.path, fr, dict(ff.applied), sum(ff.unsafe.values()), ff.changed,
-                       refused=ff.refused, errors=list(ff.errors))
-        if ff.changed:
-            if not job.write:
-                r.diff = unified_diff_bytes(it.path, ff.original, ff.data)
-            elif it.data is not None:
-                r.data = ff.data
-            else:
-                try:
-                    write_atomic(it.read_from, ff.data, seen[it.index])
-                    r.written = True
-                except OSError as e:
-                    from app.disk import describe_error
-                    why = e.reason if hasattr(e, "reason") else describe_error(e)
-                    r.errors.append(f"could not write the fixed file: {why}")
-                    failed_writes = True
-        elif it.data is not None:
-            r.data = ff.data
-        mine.append(r)
-    if failed_writes:     # the report must be of what is on disk: check the group as it is now
-        from app.pipeline import check
-        now = [InputFile(i.path, ff.data if (r.written or not r.changed) else ff.original, i.kind)
-               for i, ff, r in zip(items, fixed, mine)]
-        for r, fr in zip(mine, check(group.plan, now, group.mesh)):
-            if r.changed and not r.written:
-                r.applied, r.unsafe, r.changed = {}, 0, False
-            r.report = fr
-    for r in mine:
-        r.unsafe_fixable = unsafe_fixable(r.report, job.selection)
-    return results + mine
+    return items, inputs, seen, results
+
+
+def _deliver(job: FixJob, it, ff: FixedFile, fr, read_as: tuple | None) -> tuple[FileResult, bool]:
+    """One file's result, its fixed bytes delivered: as a diff (``--diff``), as data (an input
+    given as data), or written over the file when it changed; and whether that write failed."""
+    r = FileResult(it.index, it.path, fr, dict(ff.applied), sum(ff.unsafe.values()), ff.changed,
+                   refused=ff.refused, errors=list(ff.errors))
+    if ff.changed and not job.write:
+        r.diff = unified_diff_bytes(it.path, ff.original, ff.data)
+    elif it.data is not None:
+        r.data = ff.data
+    elif ff.changed:
+        try:
+            write_atomic(it.read_from, ff.data, read_as)
+            r.written = True
+        except OSError as e:
+            from app.disk import describe_error
+            why = e.reason if hasattr(e, "reason") else describe_error(e)
+            r.errors.append(f"could not write the fixed file: {why}")
+            return r, True
+    return r, False
+
+
+def _recheck_as_on_disk(group, items: list, fixed: list[FixedFile], mine: list[FileResult]) -> None:
+    """After a failed write: the reports of the group as it is on disk (a file that could not be
+    written keeps its original bytes, and its fixes are no longer counted as applied)."""
+    from app.pipeline import check
+    now = [InputFile(i.path, ff.data if (r.written or not r.changed) else ff.original, i.kind)
+           for i, ff, r in zip(items, fixed, mine)]
+    for r, fr in zip(mine, check(group.plan, now, group.mesh)):
+        if r.changed and not r.written:
+            r.applied, r.unsafe, r.changed = {}, 0, False
+        r.report = fr
 
 
 def unsafe_fixable(fr, selection: Selection) -> int:

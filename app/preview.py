@@ -344,34 +344,47 @@ def _anim_entry(doc, mesh: _MeshData | None, out: _Buffers, budget: int, notes: 
     if h is None or not len(h):
         notes.append("no hierarchy was read: nothing to pose")
         return entry
-    anim_parents = _clean_parents(_ints(h, "parent"))
-    if mesh is not None:
-        mdoc = mesh.doc
-        mp = _clean_parents(_ints(mdoc.joints, "parent")) if mdoc.joints is not None else np.zeros(0, np.int64)
-        if mp.size != anim_parents.size:
-            notes.append(f"the anim has {anim_parents.size} joints and its mesh {mp.size}: it cannot be "
-                         "posed on the mesh")
-            return entry
-        if (mp != anim_parents).any():
-            notes.append("the anim's parents differ from its mesh's: it cannot be posed on the mesh")
-            return entry
-        if not _valid_parents(mp):
-            notes.append("the mesh's hierarchy is broken (a root that is not first, or a parent after "
-                         "its child): no pose")
-            return entry
-        parents, skeleton = mp, "mesh"
-    else:
-        if not _valid_parents(anim_parents):
-            notes.append("the anim's hierarchy is broken (a root that is not first, or a parent after "
-                         "its child): no pose")
-            return entry
-        parents, skeleton = anim_parents, "anim"
+    chosen = _skeleton(_clean_parents(_ints(h, "parent")), mesh, notes)
+    if chosen is None:
+        return entry
+    parents, skeleton = chosen
     pose = skinning.pose_arrays(doc, parents)
     if pose is None:
         notes.append("the frames cannot be posed (missing blocks, or frames of unequal length)")
         return entry
-    nf = pose[3].shape[0]
-    nj = parents.size
+    entry["poses"] = _anim_poses(pose, parents, skeleton, mesh, bounds, out, budget, notes)
+    return entry
+
+
+def _skeleton(anim_parents: np.ndarray, mesh: _MeshData | None, notes: list[str]):
+    """(parents, "mesh" or "anim"): the parent list the joints are composed with (the mesh's, when
+    the anim is posed on one); None, with a note, when it cannot be posed."""
+    if mesh is None:
+        if not _valid_parents(anim_parents):
+            notes.append("the anim's hierarchy is broken (a root that is not first, or a parent after "
+                         "its child): no pose")
+            return None
+        return anim_parents, "anim"
+    mdoc = mesh.doc
+    mp = _clean_parents(_ints(mdoc.joints, "parent")) if mdoc.joints is not None else np.zeros(0, np.int64)
+    if mp.size != anim_parents.size:
+        notes.append(f"the anim has {anim_parents.size} joints and its mesh {mp.size}: it cannot be "
+                     "posed on the mesh")
+        return None
+    if (mp != anim_parents).any():
+        notes.append("the anim's parents differ from its mesh's: it cannot be posed on the mesh")
+        return None
+    if not _valid_parents(mp):
+        notes.append("the mesh's hierarchy is broken (a root that is not first, or a parent after "
+                     "its child): no pose")
+        return None
+    return mp, "mesh"
+
+
+def _frames_that_fit(nf: int, nj: int, mesh: _MeshData | None, budget: int, notes: list[str]):
+    """(k, skin, nv): how many of the ``nf`` frames fit in ``budget`` (and the skinning cap), with
+    the mesh's skin and vertex count, or without them (skeleton only, with a note) when not even
+    one frame of skinned vertices fits; None, with a note, when not even the skeleton fits."""
     skin = mesh.skin if mesh is not None else None
     nv = mesh.nverts if skin is not None else 0
     per_frame = nj * 12 + nv * 12
@@ -385,24 +398,75 @@ def _anim_entry(doc, mesh: _MeshData | None, out: _Buffers, budget: int, notes: 
             notes.append("the skinned mesh is too large to animate in the preview: skeleton only")
         if k < 1:
             notes.append("the anim is too large to preview")
-            return entry
+            return None
+    return k, skin, nv
+
+
+def _rule_excess(mesh: _MeshData, pose, parents, bounds: np.ndarray):
+    """(excess, side) per frame with bounds, by the rule's own exact, fast test; (None, None) when
+    the rule has no skin of the mesh."""
+    from rules._shared import skinning
+
+    rule_skin = skinning.mesh_skin(mesh.doc)
+    if rule_skin is None:
+        return None, None
+    tree = skinning.build_tree(rule_skin)
+    ex6 = skinning.frame_bounds_excess(tree, pose, parents, bounds, TOLERANCE)
+    with np.errstate(invalid="ignore"):
+        ex6 = np.where(np.isnan(ex6), -np.inf, ex6)
+    return ex6.max(axis=1), ex6.argmax(axis=1)
+
+
+def _worst_first(excess: np.ndarray) -> np.ndarray:
+    """The frames whose excess is beyond the tolerance, worst first."""
+    offending = np.flatnonzero(excess > TOLERANCE)
+    return offending[np.argsort(-excess[offending], kind="stable")]
+
+
+def _anim_poses(pose, parents, skeleton: str, mesh: _MeshData | None, bounds, out: _Buffers, budget: int,
+                notes: list[str]) -> dict | None:
+    """The entry's ``poses`` (the frames that fit, posed and skinned, with their excess over the
+    bounds); None, with a note, when not even one frame fits."""
+    from rules._shared import skinning
+
+    nf = pose[3].shape[0]
+    fit = _frames_that_fit(nf, parents.size, mesh, budget, notes)
+    if fit is None:
+        return None
+    k, skin, nv = fit
     excess = side = None
     nb = min(nf, bounds.shape[0]) if bounds is not None else 0
     if skin is not None and nb and k < nf:
         # not every frame fits: find the offending ones with the rule's own exact, fast test
-        rule_skin = skinning.mesh_skin(mesh.doc)
-        if rule_skin is not None:
-            tree = skinning.build_tree(rule_skin)
-            ex6 = skinning.frame_bounds_excess(tree, pose, parents, bounds, TOLERANCE)
-            with np.errstate(invalid="ignore"):
-                ex6 = np.where(np.isnan(ex6), -np.inf, ex6)
-            excess, side = ex6.max(axis=1), ex6.argmax(axis=1)
-    offending = np.zeros(0, np.int64)
-    if excess is not None:
-        offending = np.flatnonzero(excess > TOLERANCE)
-        offending = offending[np.argsort(-excess[offending], kind="stable")]
+        excess, side = _rule_excess(mesh, pose, parents, bounds)
+    offending = _worst_first(excess) if excess is not None else np.zeros(0, np.int64)
     frames = _choose_frames(nf, k, offending)
-    joints = np.empty((frames.size, nj, 3), np.float32)
+    measure = nb if excess is None else 0
+    joints, verts, full_ex, full_side = _posed_frames(pose, parents, frames, mesh, skin, nv, bounds, measure)
+    if excess is None and skin is not None and nb:
+        # every frame is included: the excess of the skinned positions themselves (the rule's test)
+        excess = np.full(nb, -np.inf)
+        side = np.zeros(nb, np.int64)
+        inb = frames < nb
+        excess[frames[inb]], side[frames[inb]] = full_ex[inb], full_side[inb]
+        offending = _worst_first(excess)
+    poses = {"frames": out.add(frames, "i4"), "subsampled": bool(frames.size < nf), "skeleton": skeleton,
+             "joints": out.add(joints, "f4"), "vertices": out.add(verts, "f4") if verts is not None else None,
+             "excess": out.add(excess, "f4") if excess is not None else None,
+             "offending": [{"frame": int(f), "excess": _num(excess[f]), "side": skinning.SIDES[int(side[f])]}
+                           for f in offending[:MAX_OFFENDING]],
+             "offending_count": int(offending.size)}
+    if frames.size < nf:
+        notes.append(f"{frames.size:,} of {nf:,} frames included (the payload budget)")
+    return poses
+
+
+def _posed_frames(pose, parents, frames: np.ndarray, mesh: _MeshData | None, skin, nv: int, bounds, nb: int):
+    """(joints K×J×3, vertices K×V×3 or None, excess K, side K) of the given frames, in batches;
+    the excess (of the vertices MD604 takes) is measured for the frames below ``nb`` only."""
+    from rules._shared import skinning
+
+    joints = np.empty((frames.size, parents.size, 3), np.float32)
     verts = np.empty((frames.size, nv, 3), np.float32) if nv else None
     full_ex = np.full(frames.size, -np.inf)
     full_side = np.zeros(frames.size, np.int64)
@@ -420,30 +484,13 @@ def _anim_entry(doc, mesh: _MeshData | None, out: _Buffers, budget: int, notes: 
             block = np.full((n, nv, 3), np.nan)
             block[:, rows] = p.reshape(n, vi.size, 3)
             verts[at:at + n] = block
-            if excess is None and nb:
+            if nb:
                 inb = fnums < nb
                 if inb.any():
                     e, s = _excess(block[inb][:, full_rows], bounds[fnums[inb]])
                     full_ex[at:at + n][inb], full_side[at:at + n][inb] = e, s
         at += n
-    if excess is None and skin is not None and nb:
-        # every frame is included: the excess of the skinned positions themselves (the rule's test)
-        excess = np.full(nb, -np.inf)
-        side = np.zeros(nb, np.int64)
-        inb = frames < nb
-        excess[frames[inb]], side[frames[inb]] = full_ex[inb], full_side[inb]
-        offending = np.flatnonzero(excess > TOLERANCE)
-        offending = offending[np.argsort(-excess[offending], kind="stable")]
-    poses = {"frames": out.add(frames, "i4"), "subsampled": bool(frames.size < nf), "skeleton": skeleton,
-             "joints": out.add(joints, "f4"), "vertices": out.add(verts, "f4") if verts is not None else None,
-             "excess": out.add(excess, "f4") if excess is not None else None,
-             "offending": [{"frame": int(f), "excess": _num(excess[f]), "side": skinning.SIDES[int(side[f])]}
-                           for f in offending[:MAX_OFFENDING]],
-             "offending_count": int(offending.size)}
-    if frames.size < nf:
-        notes.append(f"{frames.size:,} of {nf:,} frames included (the payload budget)")
-    entry["poses"] = poses
-    return entry
+    return joints, verts, full_ex, full_side
 
 
 # ------------------------------------------------------------------------------------------ build
@@ -475,13 +522,24 @@ def build(files: list[tuple[str, "bytes | object", str | None]], mesh: str | Non
 
 
 def _build(files, mesh):
-    from app.pairing import Checked, pair
-    from schemas.document import AnimDocument, MeshDocument, UnknownDocument
-    from schemas.source import SourceMap
-
     out = _Buffers()
     header: dict = {"format": "md5lint-preview", "version": VERSION, "budget_bytes": BYTE_BUDGET,
                     "tolerance": TOLERANCE, "files": [], "notes": []}
+    entries, docs = _read_all(files)
+    del files
+    paired = _pairings(entries, docs, mesh, header["notes"])
+    budget = [BYTE_BUDGET]
+    meshes = _mesh_entries(entries, docs, out, budget)
+    _anim_entries(entries, docs, paired, meshes, out, budget)
+    for entry, doc in zip(entries, docs):
+        if doc is not None and doc.kind not in ("md5mesh", "md5anim"):
+            entry["notes"].append(f"nothing to draw (a {doc.kind} file)")
+    header["files"] = entries
+    return _pack(header, out)
+
+
+def _read_all(files) -> tuple[list[dict], list]:
+    """(an entry per file, its Document or None): a file that cannot be read only gets a note."""
     docs = []
     entries = []
     for name, data, kind in files:
@@ -496,18 +554,32 @@ def _build(files, mesh):
             entry["notes"].append(f"the file could not be read ({type(e).__name__})")
         docs.append(doc)
         entries.append(entry)
-    del files
+    return entries, docs
+
+
+def _pairings(entries: list[dict], docs: list, mesh: str | None, notes: list[str]) -> dict:
+    """Each anim's pairing (by file index) as the pipeline pairs it, without the disk; none, with a
+    note, if pairing fails."""
+    from app.pairing import Checked, pair
+    from schemas.document import UnknownDocument
+    from schemas.source import SourceMap
+
     try:
         placeholder = UnknownDocument(source=SourceMap(b""))
         pairings = pair([Checked(e["path"], d if d is not None else placeholder) for e, d in zip(entries, docs)],
                         mesh, None)
-        paired = pairings.anims
+        return pairings.anims
     except MemoryError:
         raise
     except Exception as e:
-        paired = {}
-        header["notes"].append(f"pairing failed ({type(e).__name__}): anims are shown without their mesh")
-    budget = [BYTE_BUDGET]
+        notes.append(f"pairing failed ({type(e).__name__}): anims are shown without their mesh")
+        return {}
+
+
+def _mesh_entries(entries: list[dict], docs: list, out: _Buffers, budget: list[int]) -> dict[int, _MeshData]:
+    """Fill in the entry of every md5mesh (within ``budget``); file index -> what its anims need."""
+    from schemas.document import MeshDocument
+
     meshes: dict[int, _MeshData] = {}
     for i, (entry, doc) in enumerate(zip(entries, docs)):
         if not isinstance(doc, MeshDocument):
@@ -524,6 +596,15 @@ def _build(files, mesh):
             raise
         except Exception as e:
             entry["notes"].append(f"the mesh could not be previewed ({type(e).__name__})")
+    return meshes
+
+
+def _anim_entries(entries: list[dict], docs: list, paired: dict, meshes: dict[int, _MeshData], out: _Buffers,
+                  budget: list[int]) -> None:
+    """Fill in the entry of every md5anim, posed on its mesh's preview when it has one; the anims
+    share what the meshes left of ``budget``."""
+    from schemas.document import AnimDocument
+
     anims = [i for i, d in enumerate(docs) if isinstance(d, AnimDocument)]
     share = budget[0] // max(len(anims), 1)
     for i in anims:
@@ -548,11 +629,6 @@ def _build(files, mesh):
             raise
         except Exception as e:
             entry["notes"].append(f"the anim could not be previewed ({type(e).__name__})")
-    for entry, doc in zip(entries, docs):
-        if doc is not None and doc.kind not in ("md5mesh", "md5anim"):
-            entry["notes"].append(f"nothing to draw (a {doc.kind} file)")
-    header["files"] = entries
-    return _pack(header, out)
 
 
 def _pack(header: dict, out: _Buffers) -> bytes:

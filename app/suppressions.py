@@ -90,6 +90,27 @@ class _Index:
         return got
 
 
+class _Lines:
+    """The entries of the line directives by the lines they cover (their own and the next), each
+    line's ``_Index`` built when a diagnostic first starts on it."""
+
+    def __init__(self, directives, valid):
+        self.valid = valid
+        self.entries: dict[int, list[Entry]] = {}
+        for d in directives:
+            if not d.file_level:
+                self.entries.setdefault(d.line, []).extend(d.entries)
+                self.entries.setdefault(d.line + 1, []).extend(d.entries)
+        self.indexes: dict[int, _Index] = {}
+
+    def matching(self, line: int, code: str, rule_name: str) -> list[list[Entry]]:
+        if line not in self.entries:
+            return []
+        if line not in self.indexes:
+            self.indexes[line] = _Index(self.entries[line], self.valid)
+        return self.indexes[line].matching(code, rule_name)
+
+
 def apply(diagnostics: list[Diagnostic], doc, rc, omitted: Counter | None = None) -> tuple[list[Diagnostic], int]:
     """Drop the diagnostics the document's inline suppressions hide; add MD901 for unused entries
     (when ``rc``, a rules.engine.ResolvedConfig, enables it; past RULE_CAP they are counted in
@@ -98,6 +119,17 @@ def apply(diagnostics: list[Diagnostic], doc, rc, omitted: Counter | None = None
     directives = parse(source.data, source, doc.directive_offsets)
     if not directives:
         return diagnostics, 0
+    valid = _selector_check()
+    whole_file = _Index([e for d in directives if d.file_level for e in d.entries], valid)
+    lines = _Lines(directives, valid)
+    kept, suppressed = _hide(diagnostics, whole_file, lines)
+    if rc.enabled(UNUSED_CODE):
+        kept.extend(_unused_diagnostics(directives, valid, doc, rc, omitted))
+    return kept, suppressed
+
+
+def _selector_check():
+    """``registry.is_valid_selector``, each selector checked once."""
     from rules import registry
     known: dict[str, bool] = {}
 
@@ -105,45 +137,45 @@ def apply(diagnostics: list[Diagnostic], doc, rc, omitted: Counter | None = None
         if sel not in known:
             known[sel] = registry.is_valid_selector(sel)
         return known[sel]
+    return valid
 
-    whole_file = _Index([e for d in directives if d.file_level for e in d.entries], valid)
-    by_line: dict[int, list[Entry]] = {}
-    for d in directives:
-        if not d.file_level:
-            by_line.setdefault(d.line, []).extend(d.entries)
-            by_line.setdefault(d.line + 1, []).extend(d.entries)
-    line_index: dict[int, _Index] = {}
+
+def _hide(diagnostics: list[Diagnostic], whole_file: _Index, lines: _Lines) -> tuple[list[Diagnostic], int]:
+    """(the diagnostics no entry hides, how many were hidden); marks the entries that hid one as
+    used. MD901 itself is never hidden, but the entries that match it count as used."""
     used: set[int] = set()          # id() of the entry groups that hid something
     kept: list[Diagnostic] = []
     suppressed = 0
     for diag in diagnostics:
-        hits = whole_file.matching(diag.code, diag.rule)
-        if diag.line in by_line:
-            if diag.line not in line_index:
-                line_index[diag.line] = _Index(by_line[diag.line], valid)
-            hits = hits + line_index[diag.line].matching(diag.code, diag.rule)
+        hits = whole_file.matching(diag.code, diag.rule) + lines.matching(diag.line, diag.code, diag.rule)
         for g in hits:
             used.add(id(g))
         if hits and diag.code != UNUSED_CODE:
             suppressed += 1
         else:
             kept.append(diag)
-    for index in (whole_file, *line_index.values()):
+    for index in (whole_file, *lines.indexes.values()):
         for g in index.groups.values():
             if id(g) in used:
                 for e in g:
                     e.used = 1
-    rule = registry.get(UNUSED_CODE)
-    if rc.enabled(UNUSED_CODE):
-        from rules.engine import RULE_CAP, diagnostic
-        level = rc.level(rule, doc.kind)
-        for n, f in enumerate(_unused(directives, valid)):
-            if n >= RULE_CAP:
-                if omitted is not None:
-                    omitted[level] += 1
-                continue
-            kept.append(diagnostic(rule, f, source, level))
     return kept, suppressed
+
+
+def _unused_diagnostics(directives, valid, doc, rc, omitted: Counter | None) -> list[Diagnostic]:
+    """MD901 for every entry that matched nothing: at most RULE_CAP, the rest counted in ``omitted``."""
+    from rules import registry
+    from rules.engine import RULE_CAP, diagnostic
+    rule = registry.get(UNUSED_CODE)
+    level = rc.level(rule, doc.kind)
+    out: list[Diagnostic] = []
+    for n, f in enumerate(_unused(directives, valid)):
+        if n >= RULE_CAP:
+            if omitted is not None:
+                omitted[level] += 1
+            continue
+        out.append(diagnostic(rule, f, doc.source, level))
+    return out
 
 
 def _matches(selector: str, code: str, rule_name: str) -> bool:

@@ -13,10 +13,13 @@ import json
 import time
 from collections import OrderedDict
 
+import anyio.to_thread
+
 from app import __version__
 from app.api.work import OnDisk
 
 READ_CHUNK = 1024 * 1024
+HASH_INLINE_BYTES = 1024 * 1024      # more bytes in memory than this: hash them in a thread
 
 
 def cache_key(files: list[tuple[str, "bytes | OnDisk", str | None]], config: dict, mesh: str | None,
@@ -53,6 +56,18 @@ class ReportCache:
     @property
     def enabled(self) -> bool:
         return self.max_bytes > 0 and self.ttl > 0
+
+    async def lookup(self, files: list, config: dict, mesh: str | None,
+                     fail_on: str) -> tuple[bytes | None, bytes | None]:
+        """(the request's key, its cached report or None); (None, None) when the cache is off. The
+        key is computed in a thread when there are spooled files or many bytes in memory."""
+        if not self.enabled:
+            return None, None
+        if any(isinstance(d, OnDisk) for _, d, _ in files) or sum(len(d) for _, d, _ in files) > HASH_INLINE_BYTES:
+            key = await anyio.to_thread.run_sync(cache_key, files, config, mesh, fail_on)
+        else:
+            key = cache_key(files, config, mesh, fail_on)
+        return key, self.get(key)
 
     def get(self, key: bytes) -> bytes | None:
         item = self._items.get(key)

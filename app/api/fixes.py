@@ -4,7 +4,8 @@ The same inputs as ``POST /validate`` (a raw body with ``?filename=``, or multip
 with an optional ``mesh`` field; ``select``/``ignore``/``fail_on``), plus ``unsafe_fixes``. It goes
 through the same steps as /validate (app/api/routes.py: bounded parameters, media type, an
 admission slot before the body is read, spooled bodies, the job in the worker pool with its
-budgets, cancelled when the client disconnects); the job is ``app.fix.service_job``. Nothing is
+budgets, cancelled when the client disconnects: app/api/dispatch.py); the job is
+``app.fix.service_job``. Nothing is
 stored and nothing is cached.
 
 Responses:
@@ -21,7 +22,6 @@ Responses:
 """
 from __future__ import annotations
 
-import asyncio
 import re
 from typing import Annotated
 
@@ -30,13 +30,12 @@ from fastapi.responses import Response
 from pydantic import BaseModel, Field
 
 from app import fix
-from app.api import routes, uploads, work
+from app.api import dispatch, options, uploads
 from app.api.bodies import RequestBodies
 from app.api.deps import get_pool, require_token
 from app.api.models import VALIDATE_BODY, ValidationReport
 from app.api.pool import BudgetExceeded, QueueFull, ValidationPool, WorkerCrashed
 from app.api.problems import Problem, responses
-from rules.engine import ConfigError
 
 fixes = APIRouter(dependencies=[Depends(require_token)])
 
@@ -94,54 +93,39 @@ async def post_fix(
     select: Annotated[list[str] | None, Query(
         description="Rules to run: codes, code prefixes, names or ALL (comma separated or repeated)")] = None,
     ignore: Annotated[list[str] | None, Query(description="Rules to skip (same forms as select)")] = None,
-    fail_on: Annotated[routes.FailOn, Query(description="Lowest severity that makes the verdict of what "
+    fail_on: Annotated[options.FailOn, Query(description="Lowest severity that makes the verdict of what "
                                                         "remains invalid (never/none: always valid)")] = "error",
     unsafe_fixes: Annotated[bool, Query(description="Apply unsafe fixes too (they change what the engine "
                                                     "does: the likely intent, not guaranteed)")] = False,
     filename: Annotated[str | None, Query(max_length=1024,
                                           description="Raw body: the file's name (sets its kind by extension)")] = None,
-    kind: Annotated[routes.Kind | None, Query(description="Raw body: force the file kind")] = None,
+    kind: Annotated[options.Kind | None, Query(description="Raw body: force the file kind")] = None,
     mesh: Annotated[str | None, Query(max_length=1024,
                                       description="File name of the uploaded mesh the anims pair with")] = None,
     pool: ValidationPool = Depends(get_pool),
 ) -> Response:
-    query: dict = {}
-    if select is not None:
-        query["select"] = routes._selectors(select)
-    if ignore is not None:
-        query["ignore"] = routes._selectors(ignore)
-    count = sum(len(v) for v in query.values())
-    if count > routes.MAX_SELECTORS:
-        msg = (f"{count} selectors in select and ignore; at most {routes.MAX_SELECTORS} are accepted "
-               "(use code prefixes such as MD4 to select whole groups).")
-        raise Problem(422, msg, errors=[{"location": "query", "message": msg}], limit=routes.MAX_SELECTORS)
-    fail_on = "never" if fail_on == "none" else fail_on
-    try:
-        plan = work.plan_for(query, fail_on)
-    except ConfigError as e:
-        raise Problem(422, str(e), errors=[{"location": "query", "message": str(e)}]) from None
+    opts = options.resolve(select, ignore, fail_on)
     media = uploads.check_media_type(request)
     raw = media != "multipart/form-data"
     state = request.app.state
     slot = state.admission.enter()
     if slot is None:
-        routes._busy(request)
+        dispatch.busy(request)
     with slot, RequestBodies(state.body_memory, state.settings.spool_threshold_bytes,
                              state.spool_folder) as bodies:
         files, mesh = await uploads.read_files(request, media, bodies, filename=filename, kind=kind,
                                                mesh=mesh)
         slot.received()
         try:
-            result = await _run_job(request, pool, files, plan, mesh, unsafe_fixes, raw)
+            result = await dispatch.run_job(request, pool, fix.service_job, files, opts.plan, mesh,
+                                            unsafe_fixes, raw)
         except QueueFull:
-            routes._busy(request)
+            dispatch.busy(request)
         except WorkerCrashed:
-            raise Problem(503, "The fixing worker stopped unexpectedly; try again.",
-                          headers={"Retry-After": str(state.settings.retry_after_seconds)},
-                          retry_after=state.settings.retry_after_seconds) from None
+            raise dispatch.crashed(request, "fixing") from None
         except BudgetExceeded as e:
-            raise _over_budget(e, files, mesh, query, unsafe_fixes) from None
-        except routes._ClientGone:
+            raise _over_budget(e, files, mesh, opts.query, unsafe_fixes) from None
+        except dispatch.ClientGone:
             raise Problem(400, "The client closed the connection before the fixes were ready.") from None
         names = [name for name, _, _ in files]
     if not raw:
@@ -151,32 +135,9 @@ async def post_fix(
                     headers=_raw_headers(names[0] if names[0] != "-" else "fixed", counts))
 
 
-async def _run_job(request: Request, pool: ValidationPool, *args):
-    """``pool.run(fix.service_job, *args)``, cancelled when the client disconnects (as /validate's)."""
-    job = asyncio.ensure_future(pool.run(fix.service_job, *args))
-
-    async def watch() -> None:
-        while (await request.receive())["type"] != "http.disconnect":
-            pass
-        job.cancel()
-
-    watcher = asyncio.ensure_future(watch())
-    try:
-        return await job
-    except asyncio.CancelledError:
-        if not watcher.done() or watcher.cancelled() or watcher.exception() is not None:
-            job.cancel()
-            raise
-        raise routes._ClientGone() from None
-    finally:
-        watcher.cancel()
-        if not job.done():
-            job.cancel()
-
-
 def _over_budget(e: BudgetExceeded, files: list, mesh: str | None, query: dict, unsafe: bool) -> Problem:
     """/validate's 422 for a job over budget, naming ``md5lint check --fix`` as the command."""
-    p = routes._over_budget(e, files, mesh, query)
+    p = dispatch.over_budget(e, files, mesh, query)
     flags = "--fix --unsafe-fixes" if unsafe else "--fix"
     command = p.extra["command"].replace("md5lint check", f"md5lint check {flags}", 1)
     p.detail = p.detail.replace(p.extra["command"], command).replace("each validation", "each fix")

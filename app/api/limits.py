@@ -51,11 +51,30 @@ class UploadLimitMiddleware:
         if scope["type"] != "http":
             await self.app(scope, receive, send)
             return
+        if await self._refused_at_once(scope, send):
+            return
+        body = _GuardedBody(receive, send, self.max_bytes, self.idle_timeout)
+        try:
+            await self.app(scope, body.receive, body.send)
+        except Exception:       # BodyAborted included: raised by body.receive, answered below
+            if body.failure is None:
+                raise
+        if body.failure is not None and not body.started:
+            if isinstance(body.failure, BodyTooLarge):
+                await self._too_large(scope, send)
+            else:
+                await _send_problem(scope, send, 408, f"The request body sent nothing for "
+                                                      f"{body.idle:g} s; the connection is closed.",
+                                    idle_timeout=body.idle)
+
+    async def _refused_at_once(self, scope: Scope, send: Send) -> bool:
+        """Answer 414 (query string), 400 (bad Content-Length) or 413 (declared too large) before
+        the app runs; whether it did."""
         if len(scope.get("query_string", b"")) > self.max_query_bytes:
             await _send_problem(scope, send, 414, f"The query string is longer than the limit of "
                                                   f"{self.max_query_bytes} bytes.",
                                 limit=self.max_query_bytes)
-            return
+            return True
         for name, value in scope.get("headers", ()):
             if name == b"content-length":
                 try:
@@ -64,66 +83,58 @@ class UploadLimitMiddleware:
                     declared = -1
                 if declared < 0:
                     await _send_problem(scope, send, 400, "The Content-Length header is not a valid number.")
-                    return
+                    return True
                 if declared > self.max_bytes:
                     await self._too_large(scope, send)
-                    return
-
-        received = 0
-        failure: BodyAborted | None = None
-        complete = False
-        started = False
-        idle = self.idle_timeout
-
-        async def limited_receive() -> Message:
-            nonlocal received, failure, complete
-            if failure is not None:
-                raise failure
-            if complete or idle is None:
-                message = await receive()
-            else:
-                with anyio.move_on_after(idle) as scope_:
-                    message = await receive()
-                if scope_.cancelled_caught:
-                    failure = BodyIdle()
-                    raise failure
-            if message["type"] == "http.request":
-                received += len(message.get("body", b""))
-                if not message.get("more_body", False):
-                    complete = True
-                if received > self.max_bytes:
-                    failure = BodyTooLarge()
-                    raise failure
-            return message
-
-        async def guarded_send(message: Message) -> None:
-            nonlocal started
-            if failure is not None:
-                # the app answered something after its receive() failed: swallow it
-                return
-            if message["type"] == "http.response.start":
-                started = True
-            await send(message)
-
-        try:
-            await self.app(scope, limited_receive, guarded_send)
-        except BodyAborted:
-            if failure is None:
-                raise
-        except Exception:
-            if failure is None:
-                raise
-        if failure is not None and not started:
-            if isinstance(failure, BodyTooLarge):
-                await self._too_large(scope, send)
-            else:
-                await _send_problem(scope, send, 408, f"The request body sent nothing for "
-                                                      f"{idle:g} s; the connection is closed.",
-                                    idle_timeout=idle)
+                    return True
+        return False
 
     async def _too_large(self, scope: Scope, send: Send) -> None:
         await _send_problem(scope, send, 413, f"The request body is larger than the limit of "
                                               f"{self.max_bytes} bytes.", limit=self.max_bytes)
+
+
+class _GuardedBody:
+    """One request's ``receive`` and ``send`` as the app sees them: the body counted against
+    ``max_bytes`` and each wait for more of it bounded by ``idle`` seconds (``failure`` says which
+    limit was hit); once ``receive`` has failed, whatever the app sends is swallowed."""
+
+    def __init__(self, receive: Receive, send: Send, max_bytes: int, idle: float | None):
+        self._receive, self._send = receive, send
+        self.max_bytes = max_bytes
+        self.idle = idle
+        self.received = 0
+        self.failure: BodyAborted | None = None
+        self.complete = False
+        self.started = False
+
+    async def receive(self) -> Message:
+        if self.failure is not None:
+            raise self.failure
+        if self.complete or self.idle is None:
+            message = await self._receive()
+        else:
+            with anyio.move_on_after(self.idle) as scope_:
+                message = await self._receive()
+            if scope_.cancelled_caught:
+                self.failure = BodyIdle()
+                raise self.failure
+        if message["type"] == "http.request":
+            self.received += len(message.get("body", b""))
+            if not message.get("more_body", False):
+                self.complete = True
+            if self.received > self.max_bytes:
+                self.failure = BodyTooLarge()
+                raise self.failure
+        return message
+
+    async def send(self, message: Message) -> None:
+        if self.failure is not None:
+            # the app answered something after its receive() failed: swallow it
+            return
+        if message["type"] == "http.response.start":
+            self.started = True
+        await self._send(message)
 
 
 async def _send_problem(scope: Scope, send: Send, status: int, detail: str, **extra) -> None:

@@ -1,8 +1,8 @@
 """The validation job itself: plain data in, JSON bytes out.
 
 It runs in a pool worker (a process by default), so everything here is picklable and top-level.
-It runs the same check pipeline as the CLI (app/pipeline.py), with the Plan the route built from
-the request's parameters (``plan_for``: the REST service never reads the disk).
+It runs the same check pipeline as the CLI (app/pipeline.py), with the Plan built from the
+request's parameters (app/api/options.py, ``plan_for``: the REST service never reads the disk).
 
 A file's data is its ``bytes`` (small uploads) or :class:`OnDisk`, the temporary file the server
 spooled a large upload into (app/api/bodies.py): the worker reads it itself, so the event-loop
@@ -35,10 +35,11 @@ def load(data: "bytes | OnDisk") -> bytes:
 
 
 def plan_for(query: dict, fail_on: str):
-    """The Plan of a request's parameters (raises ``rules.engine.ConfigError``: the route answers 422).
+    """The Plan of a request's parameters (raises ``rules.engine.ConfigError``: app/api/options.py
+    answers 422).
 
     Recent plans are reused: resolving a long selector list is the one step of a request that runs
-    in the event loop (the route bounds how many selectors it takes)."""
+    in the event loop (app/api/options.py bounds how many selectors it takes)."""
     return _plan(tuple(sorted((k, tuple(v)) for k, v in query.items())), fail_on)
 
 
