@@ -1,8 +1,8 @@
 #!/usr/bin/env python3
 """Benchmark of bounds-do-not-contain-mesh (MD604): the fast exact test against the naive one.
 
-Generates a mesh + anim pair with ../shared/tools/gen_md5.py (``anim --mesh`` writes exact
-bounds), reads both, then times the rule's fast path over every frame and the naive reference
+Generates a mesh + anim pair with the project's generator (tests/generate.py, conservative bounds;
+no ../shared needed), reads both, then times the rule's fast path over every frame and the naive reference
 (every vertex in every frame) over a subset of frames, extrapolated to all frames. The two must
 agree on the subset. Prints the numbers.
 
@@ -12,8 +12,6 @@ agree on the subset. Prints the numbers.
 from __future__ import annotations
 
 import argparse
-import os
-import subprocess
 import sys
 import tempfile
 import time
@@ -28,16 +26,10 @@ from rules.context import LintContext  # noqa: E402
 from rules.pair import bounds_do_not_contain_mesh as rule  # noqa: E402
 from rules._shared import skinning  # noqa: E402
 from schemas.reader import read  # noqa: E402
+from tests.generate import make_anim, make_mesh  # noqa: E402
 
-GEN = Path(os.environ.get("MD5LINT_GEN", ROOT.parent / "shared" / "tools" / "gen_md5.py"))
-MESH_BYTES_PER_VERT = 313      # gen_md5 with 3 weights per vertex (measured)
-ANIM_BYTES_PER_FRAME = 3430    # gen_md5 with 71 joints (measured)
-
-
-def run(cmd):
-    t = time.perf_counter()
-    subprocess.run(cmd, check=True, capture_output=True)
-    return time.perf_counter() - t
+MESH_BYTES_PER_VERT = 313      # about, with 3 weights per vertex
+ANIM_BYTES_PER_FRAME = 3430    # about, with 71 joints
 
 
 def main(argv=None):
@@ -52,10 +44,13 @@ def main(argv=None):
     mesh, anim = work / "bench.md5mesh", work / "bench.md5anim"
     verts = max(100, int(args.mesh_mb * 1e6 / MESH_BYTES_PER_VERT))
     frames = max(2, int(args.anim_mb * 1e6 / ANIM_BYTES_PER_FRAME))
-    g1 = run([sys.executable, str(GEN), "mesh", "--joints", "71", "--verts", str(verts), "--weights-per-vert", "3",
-              "--seed", "11", "-o", str(mesh)])
-    g2 = run([sys.executable, str(GEN), "anim", "--mesh", str(mesh), "--frames", str(frames), "--seed", "11",
-              "-o", str(anim)])
+    t = time.perf_counter()
+    gm = make_mesh(joints=71, verts=verts, weights_per_vert=3, seed=11)
+    mesh.write_bytes(gm.data)
+    g1 = time.perf_counter() - t
+    t = time.perf_counter()
+    anim.write_bytes(make_anim(gm, frames=frames, seed=11, bounds="conservative").data)
+    g2 = time.perf_counter() - t
     print(f"generated {mesh.stat().st_size / 1e6:.1f} MB mesh ({verts} verts) in {g1:.1f} s, "
           f"{anim.stat().st_size / 1e6:.1f} MB anim ({frames} frames) in {g2:.1f} s")
     t = time.perf_counter()

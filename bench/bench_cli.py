@@ -4,8 +4,8 @@
     python bench/bench_cli.py [--runs-big 3] [--runs-small 10] [--only NAME,...]
                               [--json OUT] [--md5lint-cmd TEMPLATE] [--no-assimp]
 
-Files are generated once with ../shared/tools/gen_md5.py into bench/out/
-(gitignored). For every file and every repetition, round-robin:
+Files are generated once with the project's generator (tests/generate.py, no
+../shared needed) into bench/out/ (gitignored). For every file and every repetition, round-robin:
   md5lint   `md5lint check --format json FILE` (the console script next to
             this interpreter), stdout to /dev/null; exit 0 or 1 is success
   floor     `python bench/floor.py FILE` (the numpy floor, same interpreter)

@@ -14,49 +14,44 @@ from pathlib import Path
 BENCH_DIR = Path(__file__).resolve().parent
 REPO = BENCH_DIR.parent
 OUT_DIR = BENCH_DIR / "out"
-GEN = (REPO.parent / "shared" / "tools" / "gen_md5.py").resolve()
-
-
 @dataclass(frozen=True)
 class Spec:
     name: str          # file name in bench/out
     big: bool          # best-of-N with the "big" N
-    args: tuple        # gen_md5.py arguments (without -o)
+    args: dict         # tests/generate.py make_mesh / make_anim keyword arguments ("kind" says which)
     note: str
 
 
 SPECS = [
-    # Doom 3's imp: 71 joints, ~900 verts, ~1400 weights, ~0.2 MB.
-    Spec("imp.md5mesh", False,
-         ("mesh", "--joints", "71", "--meshes", "1", "--verts", "1050", "--weights-per-vert", "2",
-          "--vary-weights", "--seed", "1"), "imp-sized, the pre-commit case"),
-    Spec("mesh10.md5mesh", False,
-         ("mesh", "--joints", "100", "--meshes", "4", "--verts", "10700", "--weights-per-vert", "2",
-          "--seed", "2"), "~10 MB md5mesh"),
-    Spec("anim10.md5anim", False,
-         ("anim", "--joints", "100", "--frames", "2330", "--seed", "3"), "~10 MB md5anim"),
-    Spec("mesh100.md5mesh", True,
-         ("mesh", "--joints", "100", "--meshes", "4", "--verts", "102500", "--weights-per-vert", "2",
-          "--seed", "2"), "~100 MB md5mesh"),
-    Spec("anim100.md5anim", True,
-         ("anim", "--joints", "100", "--frames", "23300", "--seed", "3"), "~100 MB md5anim"),
+    # Doom 3's imp: 71 joints, ~1000 verts, ~1500 weights, ~0.2 MB.
+    Spec("imp.md5mesh", False, {"kind": "mesh", "joints": 71, "meshes": 1, "verts": 1050, "weights_per_vert": 2,
+                                "vary_weights": True, "seed": 1}, "imp-sized, the pre-commit case"),
+    Spec("mesh10.md5mesh", False, {"kind": "mesh", "joints": 100, "meshes": 4, "verts": 10700,
+                                   "weights_per_vert": 2, "vary_weights": False, "seed": 2}, "~10 MB md5mesh"),
+    Spec("anim10.md5anim", False, {"kind": "anim", "joints": 100, "frames": 2330, "seed": 3}, "~10 MB md5anim"),
+    Spec("mesh100.md5mesh", True, {"kind": "mesh", "joints": 100, "meshes": 4, "verts": 102500,
+                                   "weights_per_vert": 2, "vary_weights": False, "seed": 2}, "~100 MB md5mesh"),
+    Spec("anim100.md5anim", True, {"kind": "anim", "joints": 100, "frames": 23300, "seed": 3}, "~100 MB md5anim"),
 ]
 
 
 def ensure_file(spec: Spec, out_dir: Path = OUT_DIR, python: str = sys.executable) -> Path:
-    """Generate spec's file once; regenerate when its arguments changed."""
+    """Generate spec's file once with the project's own generator (tests/generate.py; no
+    ../shared needed); regenerate when its arguments changed."""
     out_dir.mkdir(parents=True, exist_ok=True)
     path = out_dir / spec.name
     stamp = out_dir / (spec.name + ".args")
-    want = json.dumps([str(GEN), *spec.args])
+    want = json.dumps(["tests/generate.py", spec.args], sort_keys=True)
     if path.exists() and stamp.exists() and stamp.read_text() == want:
         return path
-    if not GEN.exists():
-        raise SystemExit(f"generator not found: {GEN}")
-    tmp = path.with_suffix(path.suffix + ".tmp")
+    if str(REPO) not in sys.path:
+        sys.path.insert(0, str(REPO))
+    from tests.generate import make_anim, make_mesh
+    kw = dict(spec.args)
+    make = make_mesh if kw.pop("kind") == "mesh" else make_anim
     t0 = time.perf_counter()
-    subprocess.run([python, str(GEN), *spec.args, "-o", str(tmp)], check=True,
-                   stdout=subprocess.DEVNULL)
+    tmp = path.with_suffix(path.suffix + ".tmp")
+    tmp.write_bytes(make(**kw).data)
     os.replace(tmp, path)
     stamp.write_text(want)
     print(f"generated {path.name} ({path.stat().st_size / 1e6:.1f} MB) in {time.perf_counter() - t0:.1f} s",

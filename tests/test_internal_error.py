@@ -11,6 +11,7 @@ from rules.engine import lint, resolve
 from schemas.reader import read
 
 ROOT = Path(__file__).resolve().parent.parent
+pytestmark = pytest.mark.allow_md902       # these tests plant the crashes they check
 BROKEN = ROOT / "examples" / "broken" / "crate.md5mesh"
 
 
@@ -98,3 +99,36 @@ def test_listed_diagnostics_are_capped_by_file_size():
     assert "error" in listed and "warning" in fr.omitted and "error" not in fr.omitted   # errors first
     [small] = pipeline.check(Config(max_diagnostics_per_file=100).plan(disk=False), [pipeline.InputFile("m.md5mesh", data)])
     assert len(small.diagnostics) == 100 and len(small.diagnostics) + sum(small.omitted.values()) == total
+
+
+PLANTED = '''
+import pytest
+from rules import registry
+
+@pytest.fixture(autouse=True)
+def planted_crash():
+    rule = registry.get("weight-sum-not-one")
+    original = rule.check
+    def boom(ctx, options):
+        raise IndexError("planted")
+        yield
+    object.__setattr__(rule, "check", boom)
+    yield
+    object.__setattr__(rule, "check", original)
+'''
+
+
+def test_a_planted_crash_fails_the_robustness_and_fixture_tests(tmp_path):
+    """The guard in tests/conftest.py makes tests that never look for MD902 fail when a rule
+    crashes: plant a crash in weight-sum-not-one and run the rule-fixture tests of that rule (which
+    only check their own expectations) in a fresh pytest; they must fail, naming MD902."""
+    import subprocess
+    import sys
+    plugin = tmp_path / "planted_crash.py"
+    plugin.write_text(PLANTED)
+    args = [sys.executable, "-m", "pytest", "-q", "-x", "-p", "no:cacheprovider", "-p", "planted_crash",
+            str(ROOT / "tests" / "test_rule_fixtures.py"), "-k", "unused-weight or unused_weight"]
+    r = subprocess.run(args, cwd=ROOT, capture_output=True, text=True, timeout=300,
+                       env={**__import__("os").environ, "PYTHONPATH": str(tmp_path)})
+    assert r.returncode == 1, r.stdout[-2000:]
+    assert "MD902 internal-error during the test" in r.stdout and "planted" in r.stdout
