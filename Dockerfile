@@ -1,7 +1,7 @@
 # md5lint REST service: `docker build -t md5lint . && docker run -p 8000:8000 md5lint`
 # then open http://localhost:8000/ (web page), /docs (API). Settings: MD5LINT_* variables
 # (app/settings.py), e.g. -e MD5LINT_API_TOKEN=... -e MD5LINT_MAX_UPLOAD_BYTES=...
-# tests/test_dockerfile.py runs this file's install steps in a fresh venv (no Docker engine needed).
+# tests/app/test_dockerfile.py runs this file's install steps in a fresh venv (no Docker engine needed).
 FROM python:3.11-slim
 
 ENV PYTHONDONTWRITEBYTECODE=1 \

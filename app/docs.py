@@ -4,7 +4,7 @@
 ``<!-- rules:end -->`` markers (nothing else in the README is touched) and ``app/data/engine.md``
 (the copy of docs/engine.md installed with the package, which the service renders at
 ``/docs/engine``); ``python -m app.docs --check`` exits 1 when any of them is stale
-(tests/test_docs.py).
+(tests/app/test_docs.py).
 
 Citations. Rule docs cite the engine facts as plain text, ``docs/engine.md §2.3`` (several:
 ``§2.2, §2.3``; a bare ``§5.5`` also means docs/engine.md) and ``checklist M21`` (the table of

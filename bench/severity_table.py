@@ -4,7 +4,7 @@
     .venv/bin/python bench/severity_table.py [--corpus DIR] [--check]
 
 The corpus is ``--corpus``, else ``$MD5LINT_CORPUS``, else ``../shared/corpus`` beside the repository
-(as tests/conftest.py finds it). It is checked the way ``md5lint check DIR`` checks it: one run over
+(as tests/paths.py finds it). It is checked the way ``md5lint check DIR`` checks it: one run over
 the folder, pairing among its files and on disk, the default configuration (``--isolated``, so no
 stray configuration file changes it), every finding listed (none is folded into a count).
 
@@ -13,9 +13,9 @@ corpus line and the table. Per rule it takes from the catalogue (rules/registry.
 name and the severity, and from the corpus run the files and findings columns; it keeps, from the
 table as it was, the reason column and any note after the catalogue severity (``error; extra
 mesh blocks: warning``: severities a rule sets per finding). A rule new to the catalogue gets a
-``TODO`` reason, which tests/test_severity_table.py rejects until someone writes the real one.
+``TODO`` reason, which tests/app/test_severity_table.py rejects until someone writes the real one.
 
-``--check`` writes nothing and exits 1 when the file would change. tests/test_severity_table.py
+``--check`` writes nothing and exits 1 when the file would change. tests/app/test_severity_table.py
 imports this module and compares its output with the table.
 """
 from __future__ import annotations

@@ -1,15 +1,12 @@
-import os
 import sys
 from pathlib import Path
 
 import pytest
 
-ROOT = Path(__file__).resolve().parent.parent
-if str(ROOT) not in sys.path:
-    sys.path.insert(0, str(ROOT))
+if str(Path(__file__).resolve().parent.parent) not in sys.path:      # the repository, importable
+    sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
-CORPUS = Path(os.environ.get("MD5LINT_CORPUS", ROOT.parent / "shared" / "corpus"))
-GEN_MD5 = Path(os.environ.get("MD5LINT_GEN", ROOT.parent / "shared" / "tools" / "gen_md5.py"))
+from tests.paths import CORPUS  # noqa: E402  (the paths of the tests: tests/paths.py)
 
 
 @pytest.fixture(scope="session")

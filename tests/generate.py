@@ -10,7 +10,7 @@
 
 The module is the project's own oracle: it depends on numpy only (never on md5lint's code, nor on
 ``../shared``). Every file it writes is valid as docs/engine.md defines it, so md5lint must report
-nothing on it with default settings (mesh + anim pairs included); ``tests/test_generate.py`` checks that.
+nothing on it with default settings (mesh + anim pairs included); ``tests/schemas/test_generate.py`` checks that.
 
 What "valid" means here (each holds by construction):
 

@@ -4,7 +4,7 @@
 ``data`` (a valid md5mesh or md5anim) by one mutation class. ``extra_findings(original, mutant)``
 counts the diagnostics of the mutant that are neither of the expected rule nor in the original's
 report: one defect should give one diagnostic (two at most where the engine itself would report
-two). Used by tests/test_cascades.py and the fix property test.
+two). Used by tests/rules/test_cascades.py and the fix property test.
 """
 from __future__ import annotations
 

@@ -20,7 +20,7 @@ import numpy as np
 import pytest
 
 from tests.generate import make_anim, make_mesh
-from tests.test_api_support import REPO, Server
+from tests.service.test_api_support import REPO, Server
 
 CHROMIUM = os.environ.get("MD5LINT_CHROMIUM", "/usr/bin/chromium")
 ARTIFACTS = REPO / "tests" / "artifacts"

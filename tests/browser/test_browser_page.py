@@ -11,10 +11,11 @@ from pathlib import Path
 import pytest
 
 from tests.browser.conftest import VIEWPORT, base_pair, one_error_250_warnings, upload, write
-from tests.test_api_support import BROKEN_MESH, REPO, VALID_MESH
+from tests.paths import ROOT as REPO, SARIF_SCHEMA
+from tests.seeds import BROKEN_MESH, VALID_MESH
 
 STATIC = REPO / "app" / "static"
-SCHEMA = REPO / "tests" / "data" / "sarif-schema-2.1.0.json"
+SCHEMA = SARIF_SCHEMA
 
 
 def test_page_scripts_never_parse_html():

@@ -16,7 +16,7 @@ from rules._shared import skinning
 from schemas.reader import read
 from tests.browser.conftest import base_pair, one_error_250_warnings, shrink_bounds
 from tests.generate import make_anim, make_mesh
-from tests.test_api import assert_problem, make_client
+from tests.service.test_api import assert_problem, make_client
 
 SCHEMA = Path(__file__).resolve().parents[1] / "data" / "sarif-schema-2.1.0.json"
 

@@ -14,7 +14,7 @@ import pytest
 
 from app.cli import FORMAT_NAMES, main
 from tests.generate import make_anim, make_def, make_mesh
-from tests.test_cli import MESH_BAD     # weight-joint-out-of-range
+from tests.seeds import MESH_BAD     # weight-joint-out-of-range
 
 SECRET = "md5lint-test-secret-9f31c2"
 

@@ -14,7 +14,7 @@ from app.main import create_app
 from app.settings import Settings
 from tests.fix.conftest import MUTANTS, small_mesh, small_pair
 from tests.helpers import InputFile, Plan, check, resolve
-from tests.test_api_support import Server
+from tests.service.test_api_support import Server
 
 BY = {m.name: m for m in MUTANTS}
 OCTET = {"content-type": "application/octet-stream"}

@@ -1,5 +1,5 @@
 """The ``md5lint-fix`` hook of .pre-commit-hooks.yaml with the real pre-commit in a throwaway git
-repository (tests/test_precommit.py's snapshot of this working tree as the hook repository): a staged
+repository (tests/cli/test_precommit.py's snapshot of this working tree as the hook repository): a staged
 mesh with a wrong numverts is fixed in place and the commit fails ("files were modified by this
 hook", as with ruff's hook); staged again, the commit passes. An unfixable error fails the hook
 without touching the file."""
@@ -13,7 +13,7 @@ from pathlib import Path
 import pytest
 
 from tests.fix.conftest import MUTANTS, small_mesh
-from tests.test_precommit import ARTIFACTS, IDENTITY, NETWORK_HINTS, _git, _hook_repo, _pre_commit, commit
+from tests.cli.test_precommit import ARTIFACTS, IDENTITY, NETWORK_HINTS, _git, _hook_repo, _pre_commit, commit
 
 pytestmark = pytest.mark.slow
 BY = {m.name: m for m in MUTANTS}

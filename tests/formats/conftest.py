@@ -1,4 +1,5 @@
-"""Shared helpers for the output-format tests: small reports built in memory, rendering, the CLI."""
+"""Shared helpers for the output-format tests: small reports built in memory, rendering, the CLI
+(in-process with stdout a pipe; as a real process with stdout a terminal)."""
 from __future__ import annotations
 
 import os
@@ -10,11 +11,11 @@ import pytest
 
 from app.formats import RenderContext, render
 from schemas.report import Diagnostic, FileReport, FixInfo, Report, Tool
+from tests.helpers import OUTPUT_ENV, Ran, md5lint, write
+from tests.paths import ROOT as REPO
+from tests.seeds import MESH_BAD, MESH_OK
 
-REPO = Path(__file__).resolve().parents[2]
 ESC = "\x1b["
-# environment variables that change the console output: the tests set them explicitly
-OUTPUT_ENV = ("NO_COLOR", "FORCE_COLOR", "MD5LINT_DOCS_URL", "GITHUB_ACTIONS", "TERM")
 
 
 def diag(severity="warning", line=1, code="MD405", rule="weight-sum-not-one", msg="m", path="meshes[0].verts[0]",
@@ -49,10 +50,10 @@ def clean_env(**extra: str) -> dict[str, str]:
     return env
 
 
-def cli(*args: str, cwd: Path, **env: str) -> subprocess.CompletedProcess:
-    """``md5lint ARGS`` in ``cwd`` with stdout a pipe (not a terminal)."""
-    return subprocess.run([sys.executable, "-m", "app.cli", *args], cwd=cwd, capture_output=True, text=True,
-                          env=clean_env(**env), timeout=300)
+def cli(*args: str, cwd: Path, **env: str) -> Ran:
+    """``md5lint ARGS`` in ``cwd`` with stdout a pipe (not a terminal), in-process, without the
+    variables that change the output except those given."""
+    return md5lint(*args, cwd=cwd, env=env, drop=OUTPUT_ENV)
 
 
 def cli_on_tty(*args: str, cwd: Path, **env: str) -> tuple[int, str]:
@@ -81,7 +82,6 @@ def cli_on_tty(*args: str, cwd: Path, **env: str) -> tuple[int, str]:
 @pytest.fixture
 def models(tmp_path) -> Path:
     """A folder with one broken mesh (an error with a help line) and one clean mesh."""
-    from test_cli import MESH_BAD, MESH_OK, write
     write(tmp_path, "box.md5mesh", MESH_BAD)
     write(tmp_path, "ok.md5mesh", MESH_OK)
     return tmp_path

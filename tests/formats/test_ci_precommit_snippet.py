@@ -54,7 +54,7 @@ def test_local_hook_runs_as_written(tmp_path):
     exe = _pre_commit()
     if exe is None or shutil.which("git") is None:
         pytest.skip("pre-commit or git not available")
-    from test_cli import MESH_BAD, MESH_OK
+    from tests.seeds import MESH_BAD, MESH_OK
     env = dict(os.environ, PRE_COMMIT_HOME=str(tmp_path / "home"), GIT_AUTHOR_NAME="t", GIT_AUTHOR_EMAIL="t@t",
                GIT_COMMITTER_NAME="t", GIT_COMMITTER_EMAIL="t@t")
     env["PATH"] = str(Path(sys.executable).parent) + os.pathsep + env.get("PATH", "")   # md5lint installed

@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import json
 import xml.etree.ElementTree as ET
-from pathlib import Path
-
 import pytest
+
+from tests.paths import SARIF_SCHEMA
 
 from .conftest import cli, diag, rendered, report
 
@@ -86,7 +86,7 @@ def test_junit_and_gitlab_carry_help_and_fix():
 def test_sarif_results_carry_help_and_fix(monkeypatch):
     monkeypatch.delenv("MD5LINT_DOCS_URL", raising=False)
     jsonschema = pytest.importorskip("jsonschema")
-    schema = json.loads((Path(__file__).parents[1] / "data" / "sarif-schema-2.1.0.json").read_text())
+    schema = json.loads(SARIF_SCHEMA.read_text())
     doc = json.loads(rendered("sarif", report(("a.md5mesh", [SAFE, NONE, diag(help=None)]))))
     assert not list(jsonschema.Draft4Validator(schema).iter_errors(doc))
     res = doc["runs"][0]["results"]

@@ -66,6 +66,8 @@ REPO = Path(__file__).resolve().parents[2]
 if str(REPO) not in sys.path:
     sys.path.insert(0, str(REPO))
 
+from tests import seeds  # noqa: E402  (stdlib only)
+
 DEFAULT_CORPUS = Path(os.environ.get("MD5LINT_CORPUS", REPO.parent / "shared" / "corpus"))
 FIXTURES = REPO / "tests" / "fixtures"
 MAX_FILE = 64 * 1024          # a mutation that grows a file beyond this is undone
@@ -90,63 +92,8 @@ class Seed:
     family: str = "generated"      # generated | handwritten | fixture | corpus
 
 
-V6_MESH = b'''MD5Version 10
-commandline ""
-
-numbones 2
-
-bone 0 {
-\tname "origin"
-\tbindpos 0 0 0
-\tbindmat 1 0 0 0 1 0 0 0 1
-}
-
-bone 1 {
-\tname "arm"
-\tbindpos 0 0 10
-\tbindmat 1 0 0 0 1 0 0 0 1
-\tparent "origin"
-}
-
-nummeshes 1
-
-mesh 0 {
-\tshader "data\\\\box.tga"
-
-\tnumverts 3
-\tvert 0 0 0 0 1
-\tvert 1 1 0 1 1
-\tvert 2 0 1 2 1
-
-\tnumtris 1
-\ttri 0 0 1 2
-
-\tnumweights 3
-\tweight 0 0 1.000000 0 0 0
-\tweight 1 1 1.000000 1 0 0
-\tweight 2 1 1.000000 0 1 0
-}
-'''
-
-V6_ANIM = b'''MD5Version 6
-commandline ""
-
-numchannels 2
-
-channel 0 {
-\tjoint "arm"
-\tattribute "yaw"
-\tstarttime 0.000000
-\tendtime 0.125000
-\tframerate 24.000000
-
-\tstrings 0
-
-\trange 0 3
-\tkeys 3
-\t\t0.0 0.5 1.0
-}
-
+# the MD5Version 6 seeds: tests/seeds.py's mesh, and its anim with a second channel (two joints keyed)
+V6_ANIM = seeds.V6_ANIM.replace(b"numchannels 1", b"numchannels 2") + b'''
 channel 1 {
 \tjoint "origin"
 \tattribute "x"
@@ -255,7 +202,7 @@ def _generated() -> list[Seed]:
 
 def _handwritten() -> list[Seed]:
     return [
-        Seed("v6-mesh", (SeedFile("v6/v6.md5mesh", V6_MESH),), "handwritten"),
+        Seed("v6-mesh", (SeedFile("v6/v6.md5mesh", seeds.V6_MESH),), "handwritten"),
         Seed("v6-anim", (SeedFile("v6/v6_anim.md5anim", V6_ANIM),), "handwritten"),
         Seed("tiny-anim", (SeedFile("t/tiny.md5anim", TINY_ANIM),), "handwritten"),
         Seed("unknown", (SeedFile("u/blob.txt", b"MD5Version 10\ncommandline \"\"\n"),), "handwritten"),

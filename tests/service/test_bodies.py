@@ -18,7 +18,7 @@ from app.api.pool import BudgetExceeded
 from app.api.work import OnDisk
 from app.main import create_app
 from app.settings import Settings
-from tests.test_api_support import BROKEN_MESH, VALID_MESH
+from tests.seeds import BROKEN_MESH, VALID_MESH
 
 OCTET = {"content-type": "application/octet-stream"}
 PROBLEM = "application/problem+json"

@@ -22,7 +22,8 @@ import httpx
 import pytest
 
 from tests.generate import make_anim, make_mesh
-from tests.test_api_support import VALID_MESH, Server
+from tests.seeds import VALID_MESH
+from tests.service.test_api_support import Server
 
 pytestmark = pytest.mark.skipif(not Path("/proc/self/stat").exists(), reason="needs Linux /proc")
 

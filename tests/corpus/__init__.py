@@ -1,0 +1,1 @@
+"""Whole-corpus runs (../shared/corpus or $MD5LINT_CORPUS) and robustness against mutated inputs."""
