@@ -92,8 +92,9 @@ def check(ctx: LintContext, options: NoOptions) -> Iterator[Finding]:
     consequence = ("; every anim bound to this mesh will fail to load ('Animations may have only one root "
                    "joint', or the hierarchy does not match)" if ctx.kind == "md5mesh" else
                    "; the engine refuses the anim ('Animations may have only one root joint')")
+    parents = block.ints("parent")
     for i in roots[1:].tolist():
-        p = int(block.ints("parent")[i])
+        p = int(parents[i])
         yield Finding(f"{sentence(joint_label(names, i))} is another root (parent {p}); {first} is already the "
                       f"root{consequence}", start=int(block.offsets[i]), token=block.TOKENS["parent"],
                       path=block.row_path(i, "parent"))
