@@ -69,7 +69,8 @@ def build_parser() -> argparse.ArgumentParser:
     c.add_argument("--severity", action="append", metavar="RULE=LEVEL",
                    help="override a rule's severity (repeatable)")
     c.add_argument("--max-diagnostics-per-file", type=int, metavar="N",
-                   help="list at most N diagnostics per file, errors first (0 = no cap)")
+                   help="list at most N diagnostics per file, errors first "
+                        "(0: only the safety cap, 1,000 + 1 per 200 bytes)")
     c.add_argument("--jobs", "-j", type=int, metavar="N", help="parallel workers (default: cores)")
     c.add_argument("--config", metavar="PATH", help="use this md5lint.toml or pyproject.toml for all files")
     c.add_argument("--isolated", action="store_true", help="ignore all configuration files")

@@ -22,7 +22,7 @@ from rules.engine import ResolvedConfig
 class Plan:
     rc: ResolvedConfig
     fail_on: str = "error"
-    cap: int = 0                       # diagnostics listed per file (0 = no cap); errors are kept first
+    cap: int = 0                       # diagnostics listed per file (0: only pipeline.listed_cap); errors first
     inline_suppressions: bool = True
     per_file_ignores: tuple[tuple[str, tuple[str, ...]], ...] = ()
     root: str = ""                     # the folder per-file-ignores globs are relative to
