@@ -163,14 +163,17 @@ def _hide(diagnostics: list[Diagnostic], whole_file: _Index, lines: _Lines) -> t
 
 
 def _unused_diagnostics(directives, valid, doc, rc, omitted: Counter | None) -> list[Diagnostic]:
-    """MD901 for every entry that matched nothing: at most RULE_CAP, the rest counted in ``omitted``."""
+    """MD901 for every entry that matched nothing: no more than the file can list (as for any rule:
+    ``pipeline.listed_cap``, at most RULE_CAP), the rest counted in ``omitted``."""
+    from app.pipeline import listed_cap
     from rules import registry
     from rules.engine import RULE_CAP, diagnostic
     rule = registry.get(UNUSED_CODE)
     level = rc.level(rule, doc.kind)
+    cap = min(RULE_CAP, listed_cap(len(doc.source.data)))
     out: list[Diagnostic] = []
     for n, f in enumerate(_unused(directives, valid)):
-        if n >= RULE_CAP:
+        if n >= cap:
             if omitted is not None:
                 omitted[level] += 1
             continue
