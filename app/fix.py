@@ -32,7 +32,8 @@ import stat
 from collections import Counter
 from dataclasses import dataclass, field, replace
 
-from app.pipeline import MESH_SIDE_RULES, InputFile, _File, _report, _suppress, finish_report
+from app.pipeline import (MESH_SIDE_RULES, InputFile, _File, _report, _suppress, finish_report,
+                          mesh_side_pairing)
 from app.plan import Plan
 from rules import registry
 from rules.base import Edit, Fix
@@ -213,7 +214,7 @@ class _Rounds:
             self.mesh_caches[id(mesh_doc)] = got
         return got[1]
 
-    def _run(self, ctx, w: _File, fixes: dict) -> tuple:
+    def _run(self, ctx) -> tuple:
         from rules.engine import run_rules
         omitted: Counter = Counter()
         found: dict = {}
@@ -230,6 +231,7 @@ class _Rounds:
         """``pipeline._pair``, keeping the pair findings of what did not change."""
         from app.pairing import Checked, pair
         from rules.context import LintContext
+        from rules.engine import run_rules
         from rules.pair import MeshSideContext
         plan = self.plan
         mesh_side = any(plan.rc.enabled(code) for code in MESH_SIDE_RULES)
@@ -242,25 +244,23 @@ class _Rounds:
             hit = self.pairs.get(i)
             if hit is None or any(a is not b for a, b in zip(hit[:2], key[:2])) or hit[2:4] != key[2:]:
                 ctx = LintContext(w.doc, mesh=p.mesh, mesh_path=p.mesh_path, mesh_cache=self._mesh_cache(p.mesh))
-                hit = (*key, self._run(ctx, w, fixes))
+                hit = (*key, self._run(ctx))
                 self.pairs[i] = hit
             self._add(w, hit[4], fixes)
         for i, anims in pairings.meshes.items():
             w = work[i]
-            w.pairing = (f"{len(anims)} anim{'s' if len(anims) != 1 else ''} on disk: "
-                         + ", ".join(f"{a.path} ({a.how})" for a in anims))
+            w.pairing = mesh_side_pairing(anims)
             key = tuple((a.path, a.how, a.doc) for a in anims)
             hit = self.sides.get(i)
             same = hit is not None and hit[0] is w.doc and len(hit[1]) == len(key) and all(
                 x[:2] == y[:2] and x[2] is y[2] for x, y in zip(hit[1], key))
             if not same:
-                hit = (w.doc, key, self._run(MeshSideContext(w.doc, w.path, anims), w, fixes))
+                hit = (w.doc, key, self._run(MeshSideContext(w.doc, w.path, anims)))
                 self.sides[i] = hit
             self._add(w, hit[2], fixes)
         for i, w in enumerate(work):
             if w.doc.kind == "def":
                 ctx = LintContext(w.doc, missing_refs=pairings.missing.get(i, frozenset()))
-                from rules.engine import run_rules
                 w.diagnostics.extend(run_rules(ctx, plan.rc, "def", w.omitted))
 
 

@@ -129,13 +129,18 @@ def _pair(plan: Plan, work: list[_File], mesh: str | None) -> None:
                                        _rule_cap(len(w.doc.source.data), w.fixes is not None)))
     for i, anims in pairings.meshes.items():    # the mesh side: the anims on disk that pair with it
         w = work[i]
-        w.pairing = (f"{len(anims)} anim{'s' if len(anims) != 1 else ''} on disk: "
-                     + ", ".join(f"{a.path} ({a.how})" for a in anims))
+        w.pairing = mesh_side_pairing(anims)
         w.diagnostics.extend(run_rules(MeshSideContext(w.doc, w.path, anims), plan.rc, "pair", w.omitted))
     for i, w in enumerate(work):
         if w.doc.kind == "def":
             ctx = LintContext(w.doc, missing_refs=pairings.missing.get(i, frozenset()))
             w.diagnostics.extend(run_rules(ctx, plan.rc, "def", w.omitted))
+
+
+def mesh_side_pairing(anims) -> str:
+    """The pairing line of a mesh checked against the anims on disk that pair with it."""
+    return (f"{len(anims)} anim{'s' if len(anims) != 1 else ''} on disk: "
+            + ", ".join(f"{a.path} ({a.how})" for a in anims))
 
 
 def _suppress(plan: Plan, w: _File) -> None:
