@@ -189,9 +189,10 @@ def big_bomb() -> list[tuple[str, bytes]]:
 
 @pytest.fixture(scope="module")
 def job() -> list[tuple[str, bytes]]:
-    """A pair that validates within the default budgets in a few seconds (both files spooled)."""
-    m = make_mesh(verts=20000)
-    return [("job.md5mesh", m.data), ("job.md5anim", make_anim(m, frames=30, bounds="joints", pad=-50).data)]
+    """A pair that validates within the default budgets in a few seconds (both files spooled): long
+    enough to be running on both workers when a test kills one."""
+    m = make_mesh(verts=100000)
+    return [("job.md5mesh", m.data), ("job.md5anim", make_anim(m, frames=300, bounds="joints", pad=-50).data)]
 
 
 # --- servers -----------------------------------------------------------------------------------
